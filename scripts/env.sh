@@ -1,0 +1,19 @@
+# Copyright 2026 The planar2dof_sim Authors
+# SPDX-License-Identifier: Apache-2.0
+#
+# Source after scripts/setup.sh: puts the venv (or the system ROS 2), the built package
+# and loopback-only discovery into the current shell.
+_p2d_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+if [ -x "$_p2d_root/.venv/bin/python" ] && ! { [ "${ROS_DISTRO:-}" = "jazzy" ] && python3 -c 'import rclpy' 2>/dev/null; }; then
+  # shellcheck disable=SC1091
+  source "$_p2d_root/.venv/bin/activate"
+  case ":${AMENT_PREFIX_PATH:-}:" in
+    *":$VIRTUAL_ENV:"*) ;;
+    *) export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
+  esac
+fi
+# shellcheck disable=SC1091
+source "$_p2d_root/install/setup.bash"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export ROS_LOG_DIR="${ROS_LOG_DIR:-$_p2d_root/log/ros}"
+unset _p2d_root

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Copyright 2026 The planar2dof_sim Authors
+# SPDX-License-Identifier: Apache-2.0
+#
+# Idempotent set-up: a project-local venv with the pinned requirements (skipped when a
+# system ROS 2 Jazzy is sourced), then `colcon build` into install/. Re-running it when
+# nothing changed only re-checks a stamp and lets colcon find nothing to rebuild.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+
+if [ "${ROS_DISTRO:-}" = "jazzy" ] && python3 -c 'import rclpy' 2>/dev/null; then
+  echo "[setup] using the sourced system ROS 2 Jazzy"
+  python3 -c 'import mcap, scipy, yaml' 2>/dev/null \
+    || python3 -m pip install -q -r requirements-system.txt
+else
+  stamp=.venv/.requirements.sha256
+  want=$(sha256sum requirements.txt | cut -d' ' -f1)
+  if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    echo "[setup] creating .venv with pinned requirements (first run takes a minute)"
+    python3 -m venv .venv
+    .venv/bin/python -m pip install -q --upgrade pip
+    .venv/bin/python -m pip install -q -r requirements.txt
+    echo "$want" > "$stamp"
+  fi
+  # shellcheck disable=SC1091
+  source .venv/bin/activate
+  export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+fi
+
+mkdir -p log
+colcon build --base-paths . --packages-select planar2dof_sim \
+  --event-handlers console_cohesion- status- summary- terminal_title- > log/last_build.txt 2>&1 \
+  || { mkdir -p log; cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
+echo "[setup] built: install/planar2dof_sim/lib/planar2dof_sim/"
