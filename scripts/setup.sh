@@ -19,8 +19,8 @@ else
   if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "[setup] creating .venv with pinned requirements (first run takes a minute)"
     python3 -m venv .venv
-    .venv/bin/python -m pip install -q --upgrade pip
-    .venv/bin/python -m pip install -q -r requirements.txt
+    .venv/bin/python -m pip install -q -r requirements.txt 2>&1 | { grep -v 'is ignored: it is neither' || true; }
+    [ "${PIPESTATUS[0]}" -eq 0 ] || { echo '[setup] pip install failed' >&2; exit 1; }
     echo "$want" > "$stamp"
   fi
   # shellcheck disable=SC1091
@@ -29,7 +29,6 @@ else
 fi
 
 mkdir -p log
-colcon build --base-paths . --packages-select planar2dof_sim \
-  --event-handlers console_cohesion- status- summary- terminal_title- > log/last_build.txt 2>&1 \
-  || { mkdir -p log; cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
+colcon build --base-paths . > log/last_build.txt 2>&1 \
+  || { cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
 echo "[setup] built: install/planar2dof_sim/lib/planar2dof_sim/"
