@@ -1,0 +1,38 @@
+# Parameters of every planar2dof_sim node and of `simulate --params`.
+# Written by `python -m planar2dof_sim.params`; the schema in params.py holds the
+# units and ranges (see README). Override any subset in a file of your own.
+/**:
+  ros__parameters:
+    gravity: 9.81
+    link:
+      mass: [1.0, 0.1]
+      length: [0.1, 0.1]
+      radius: [0.05, 0.02]
+    joint:
+      k_xy: [1000.0, 1000.0]
+      k_z: [5000.0, 1000.0]
+      c_xy: [20.0, 20.0]
+      c_z: [100.0, 20.0]
+      k_tilt: [100.0, 1.0]
+      c_tilt: [20.0, 0.01]
+      gap: [0.0, 0.0]
+    initial_positions: [0.5235987755982988, 0.5235987755982988]
+    trajectory:
+      start: [0.5235987755982988, 0.5235987755982988]
+      via: [0.8186990455255001, 1.6914334846927446]
+      via_times: [5.0]
+      final: [2.6179938779914944, -0.5235987755982988]
+      duration: 10.0
+      via_frame: joint
+      elbow: positive
+    pid:
+      kp: [3.0, 0.6]
+      ki: [6.0, 1.2]
+      kd: [0.25, 0.05]
+      derivative_filter_tau: [0.0, 0.0]
+      effort_limit: [5.0, 2.0]
+      anti_windup: clamp
+      tracking_time_constant: [0.1, 0.1]
+    control_period: 0.001
+    run_duration: 10.0
+    integrator: {method: RK45, rtol: 1.0e-06, atol: 1.0e-09}

@@ -1,0 +1,175 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The closed loop of the paper, in one process: trajectory → PID per joint → plant (no ROS).
+
+Control runs at a fixed period dt with a zero-order hold, exactly as in the ROS lockstep
+loop: at t_k = k·dt the controllers read the joint state and the setpoint for t_k, and the
+plant integrates over [t_k, t_k + dt) with those efforts held.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .integrator import PlantIntegrator
+from .model.chain import SerialChain
+from .params import ModelParameters, pid_gains
+from .pid import PidController
+from .trajectory import JointTrajectory
+
+#: Table 3 of the paper: the achieved final angles of its simulation [deg].
+PAPER_ACHIEVED_DEG = (150.0 + 7.0 / 60.0, -(32.0 + 42.0 / 60.0))
+
+
+def build_trajectory(values):
+    """
+    Return the :class:`~planar2dof_sim.trajectory.JointTrajectory` the parameters describe.
+
+    :param values: validated flat parameters (:func:`planar2dof_sim.params.load`)
+    """
+    n_links = len(values['link.mass'])
+    via = np.array(values['trajectory.via'])
+    common = {'q_start': values['trajectory.start'], 'q_final': values['trajectory.final'],
+              'duration': values['trajectory.duration'],
+              'via_times': values['trajectory.via_times']}
+    if values['trajectory.via_frame'] == 'cartesian':
+        return JointTrajectory.from_cartesian_vias(
+            via_points_xy=via.reshape(-1, 2), link_lengths=values['link.length'],
+            elbow=values['trajectory.elbow'], **common)
+    return JointTrajectory.from_via_points(q_vias=via.reshape(-1, n_links), **common)
+
+
+def build_controllers(values):
+    """Return one :class:`~planar2dof_sim.pid.PidController` per joint."""
+    return [PidController(pid_gains(values, j), values['control_period'])
+            for j in range(len(values['link.mass']))]
+
+
+def build_plant(values):
+    """Return (chain, integrator, initial state) for the parameters."""
+    chain = SerialChain.from_parameters(ModelParameters.from_values(values))
+    integrator = PlantIntegrator(chain, values['integrator.method'],
+                                 values['integrator.rtol'], values['integrator.atol'])
+    return chain, integrator, chain.initial_state(values['initial_positions'])
+
+
+def step_count(values):
+    """Return the number of control periods in a run (run_duration / control_period)."""
+    return int(round(values['run_duration'] / values['control_period']))
+
+
+@dataclass
+class RunRecord:
+    """
+    One row per control instant t_k, k = 0 … N (arrays indexed [k] or [k, joint]).
+
+    :ivar t: time [s]; :ivar q: joint angles [rad]; :ivar qd: joint rates [rad/s]
+    :ivar tau: efforts computed at t_k and held over [t_k, t_k + dt) [N·m]
+    :ivar q_des: setpoint angles [rad]; :ivar qd_des: setpoint rates [rad/s]
+    :ivar end_effector: tip of the last link, world frame [m]
+    :ivar stored_energy: kinetic + spring + gravity [J]
+    :ivar actuator_work: [J]; :ivar dissipated_energy: [J]
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    q_des: np.ndarray
+    qd_des: np.ndarray
+    end_effector: np.ndarray
+    stored_energy: np.ndarray
+    actuator_work: np.ndarray
+    dissipated_energy: np.ndarray
+
+    def tracking_error(self):
+        """Return (max |e|, RMS e) per joint [rad], e = q_des − q over the run."""
+        error = self.q_des - self.q
+        return np.max(np.abs(error), axis=0), np.sqrt(np.mean(error ** 2, axis=0))
+
+    def energy_residual(self):
+        """
+        Return the relative energy-balance residual at the end of the run.
+
+        (ΔE_stored − (W_actuator − E_dissipated)) divided by the largest of the three.
+        """
+        stored = self.stored_energy[-1] - self.stored_energy[0]
+        supplied = self.actuator_work[-1] - self.dissipated_energy[-1]
+        scale = max(abs(stored), abs(self.actuator_work[-1]), abs(self.dissipated_energy[-1]))
+        return (stored - supplied) / scale if scale > 0.0 else 0.0
+
+    def csv_columns(self):
+        """Return (header, 2-D array) of the per-step table, SI units."""
+        n = self.q.shape[1]
+        names = ['t'] + [f'q{j + 1}' for j in range(n)] + [f'qd{j + 1}' for j in range(n)]
+        names += [f'tau{j + 1}' for j in range(n)] + [f'q{j + 1}_des' for j in range(n)]
+        names += [f'qd{j + 1}_des' for j in range(n)]
+        names += ['x_ee', 'y_ee', 'z_ee', 'stored_energy', 'actuator_work', 'dissipated_energy']
+        table = np.column_stack([self.t, self.q, self.qd, self.tau, self.q_des, self.qd_des,
+                                 self.end_effector, self.stored_energy, self.actuator_work,
+                                 self.dissipated_energy])
+        return names, table
+
+
+def control_efforts(controllers, q_des, qd_des, q, qd):
+    """
+    Return the PID effort of every joint [N·m] for setpoints and measured q, q̇.
+
+    :param q_des: setpoint angles [rad]; :param qd_des: setpoint rates [rad/s]
+    :param q: measured angles [rad]; :param qd: measured rates [rad/s]
+    """
+    return [c.update(q_des[j], qd_des[j], q[j], qd[j]) for j, c in enumerate(controllers)]
+
+
+def run(values, progress=None):
+    """
+    Run the closed loop for ``run_duration`` and return its :class:`RunRecord`.
+
+    :param values: validated flat parameters
+    :param progress: optional callable(k, n_steps) called every control period
+    """
+    chain, integrator, x = build_plant(values)
+    trajectory = build_trajectory(values)
+    controllers = build_controllers(values)
+    dt = values['control_period']
+    n_steps = step_count(values)
+    rows = []
+    for k in range(n_steps + 1):
+        t = k * dt
+        out = chain.outputs(x, np.zeros(chain.n_links))
+        q_des, qd_des, _ = trajectory.sample(t)
+        tau = control_efforts(controllers, q_des, qd_des, out.joint_angles, out.joint_rates)
+        rows.append((t, out.joint_angles, out.joint_rates, tau, q_des, qd_des,
+                     out.end_effector, out.stored_energy, out.actuator_work,
+                     out.dissipated_energy))
+        if k < n_steps:
+            x = integrator.step(x, tau, t, dt)
+        if progress is not None:
+            progress(k, n_steps)
+    columns = [np.array(c, dtype=float) for c in zip(*rows)]
+    return RunRecord(*columns)
+
+
+def degrees_minutes(angle):
+    """
+    Format an angle as degrees and arc minutes, e.g. ``150°7′``.
+
+    :param angle: angle [rad]
+    """
+    total = round(abs(math.degrees(angle)) * 60.0)
+    sign = '-' if angle < 0 and total else ''
+    return f'{sign}{total // 60}°{total % 60}′'

@@ -1,0 +1,359 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One schema for every parameter: defaults, units, accepted ranges and validation.
+
+Names are the ROS parameter names (dotted, as a nested YAML file flattens them). Values
+that exist once per link or per joint are arrays, base first; their length sets the number
+of links. The PID entries take their ranges from :data:`planar2dof_sim.pid.GAIN_FIELDS`.
+
+The same YAML file serves ``--ros-args --params-file`` (under ``/**: ros__parameters:``)
+and ``simulate --params``; a file may hold only the values it overrides.
+"""
+
+from dataclasses import dataclass
+import math
+from numbers import Real
+import os
+
+import numpy as np
+import yaml
+
+from . import pid
+
+PI = math.pi
+
+
+class ParameterError(ValueError):
+    """A parameter is unknown, of the wrong type or outside its accepted range."""
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """
+    Accepted values, unit and meaning of one parameter.
+
+    :param name: dotted parameter name
+    :param default: default value (a list for array parameters)
+    :param unit: SI unit ('' for strings and dimensionless values)
+    :param description: one line, used in the ROS parameter descriptor and the README
+    :param minimum: lower bound of numeric values (None: unbounded)
+    :param minimum_inclusive: whether ``minimum`` itself is accepted
+    :param maximum: upper bound of numeric values (None: unbounded)
+    :param choices: accepted strings (string parameters only)
+    :param per: ``'link'`` for an array with one value per link/joint, ``'list'`` for a
+        free-length array, None for a scalar
+    """
+
+    name: str
+    default: object
+    unit: str
+    description: str
+    minimum: float = None
+    minimum_inclusive: bool = True
+    maximum: float = None
+    choices: tuple = ()
+    per: str = None
+
+    @property
+    def is_array(self):
+        """Whether the value is a list of numbers."""
+        return self.per is not None
+
+    def constraint(self):
+        """Describe the accepted values in words, e.g. ``must be a finite number > 0 [kg]``."""
+        if self.choices:
+            return 'must be one of ' + ', '.join(repr(c) for c in self.choices)
+        words = ['must be a finite number']
+        if self.minimum is not None:
+            words.append(('>= ' if self.minimum_inclusive else '> ') + f'{self.minimum:g}')
+        if self.maximum is not None:
+            words.append(('and ' if self.minimum is not None else '') + f'<= {self.maximum:g}')
+        return ' '.join(words) + (f' [{self.unit}]' if self.unit else '')
+
+    def _accepts(self, value):
+        if self.choices:
+            return isinstance(value, str) and value in self.choices
+        # bool is a Real subclass, but True as a mass is a configuration mistake.
+        if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+            return False
+        if self.minimum is not None and (value < self.minimum or (
+                value == self.minimum and not self.minimum_inclusive)):
+            return False
+        return self.maximum is None or value <= self.maximum
+
+    def check(self, value):
+        """
+        Return the value (floats for numbers) if accepted, else raise ParameterError.
+
+        :raises ParameterError: naming the parameter, the value and :meth:`constraint`
+        """
+        if not self.is_array:
+            if not self._accepts(value):
+                raise ParameterError(f'{self.name} = {value!r} is out of range: '
+                                     f'{self.constraint()}')
+            return value if self.choices else float(value)
+        if not isinstance(value, (list, tuple, np.ndarray)):
+            raise ParameterError(f'{self.name} = {value!r} must be a list of numbers; '
+                                 f'each {self.constraint()}')
+        for i, item in enumerate(value):
+            if not self._accepts(item):
+                raise ParameterError(f'{self.name}[{i}] = {item!r} is out of range: '
+                                     f'{self.constraint()}')
+        return [float(v) for v in value]
+
+
+def _pid_spec(name, default):
+    gain = pid.GAIN_FIELDS[name]
+    if gain.choices:
+        return ParamSpec('pid.' + name, default, '', gain.description, choices=gain.choices)
+    return ParamSpec('pid.' + name, default, gain.unit, gain.description, minimum=gain.minimum,
+                     minimum_inclusive=gain.minimum_inclusive, per='link')
+
+
+#: Every parameter, in the order the README lists them.
+SCHEMA = {spec.name: spec for spec in (
+    ParamSpec('gravity', 9.81, 'm/s²', 'gravitational acceleration along −z; 0 turns it off',
+              minimum=0.0),
+    ParamSpec('link.mass', [1.0, 0.1], 'kg', 'mass of each link (Table 1)',
+              minimum=0.0, minimum_inclusive=False, per='link'),
+    ParamSpec('link.length', [0.1, 0.1], 'm', 'length of each cylindrical link (Table 1)',
+              minimum=0.0, minimum_inclusive=False, per='link'),
+    ParamSpec('link.radius', [0.05, 0.02], 'm', 'radius of each cylindrical link (Table 1)',
+              minimum=0.0, minimum_inclusive=False, per='link'),
+    ParamSpec('joint.k_xy', [1000.0, 1000.0], 'N/m',
+              'translational stiffness along joint x and y (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.k_z', [5000.0, 1000.0], 'N/m',
+              'translational stiffness along joint z (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.c_xy', [20.0, 20.0], 'N·s/m',
+              'translational damping along joint x and y (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.c_z', [100.0, 20.0], 'N·s/m',
+              'translational damping along joint z (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.k_tilt', [100.0, 1.0], 'N·m/rad',
+              'rotational stiffness about joint x and y (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.c_tilt', [20.0, 0.01], 'N·m·s/rad',
+              'rotational damping about joint x and y (Table 2)', minimum=0.0, per='link'),
+    ParamSpec('joint.gap', [0.0, 0.0], 'm',
+              'rest length of the joint springs along joint z (gap between the links)',
+              minimum=0.0, per='link'),
+    ParamSpec('initial_positions', [PI / 6, PI / 6], 'rad',
+              'joint angles at t = 0; the arm starts at rest, springs undeflected',
+              minimum=-2 * PI, maximum=2 * PI, per='link'),
+    ParamSpec('trajectory.start', [PI / 6, PI / 6], 'rad', 'start of the plan, per joint',
+              minimum=-2 * PI, maximum=2 * PI, per='link'),
+    ParamSpec('trajectory.via', [0.2606 * PI, 0.5384 * PI], 'rad or m',
+              'via points, flattened row by row: joint angles per via (via_frame = joint) '
+              'or end-effector x, y per via (via_frame = cartesian)', per='list'),
+    ParamSpec('trajectory.via_times', [5.0], 's',
+              'time of each via point, strictly increasing inside (0, duration)',
+              minimum=0.0, minimum_inclusive=False, per='list'),
+    ParamSpec('trajectory.final', [5 * PI / 6, -PI / 6], 'rad', 'end of the plan, per joint',
+              minimum=-2 * PI, maximum=2 * PI, per='link'),
+    ParamSpec('trajectory.duration', 10.0, 's', 'time T at which the plan reaches the end',
+              minimum=0.0, minimum_inclusive=False),
+    ParamSpec('trajectory.via_frame', 'joint', '', 'how trajectory.via is given',
+              choices=('joint', 'cartesian')),
+    ParamSpec('trajectory.elbow', 'positive', '',
+              'inverse-kinematics branch for Cartesian via points (sign of θ2)',
+              choices=('positive', 'negative')),
+    _pid_spec('kp', [3.0, 0.6]),
+    _pid_spec('ki', [6.0, 1.2]),
+    _pid_spec('kd', [0.25, 0.05]),
+    _pid_spec('derivative_filter_tau', [0.0, 0.0]),
+    _pid_spec('effort_limit', [5.0, 2.0]),
+    _pid_spec('anti_windup', 'clamp'),
+    _pid_spec('tracking_time_constant', [0.1, 0.1]),
+    ParamSpec('control_period', 0.001, 's',
+              'PID period and plant step (zero-order hold of the effort)',
+              minimum=0.0, minimum_inclusive=False, maximum=0.1),
+    ParamSpec('run_duration', 10.0, 's', 'simulated time of a run',
+              minimum=0.0, minimum_inclusive=False),
+    ParamSpec('integrator.method', 'RK45', '',
+              "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff)",
+              choices=('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')),
+    ParamSpec('integrator.rtol', 1e-6, '', 'relative tolerance of the integrator',
+              minimum=1e-13, maximum=1e-2),
+    ParamSpec('integrator.atol', 1e-9, '', 'absolute tolerance of the integrator',
+              minimum=1e-15, maximum=1e-2),
+)}
+
+PER_LINK = tuple(name for name, spec in SCHEMA.items() if spec.per == 'link')
+
+
+def flatten(tree, prefix=''):
+    """Return a nested mapping as a flat dict with dotted keys."""
+    flat = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def read_yaml(path):
+    """
+    Return the flat parameter overrides in a YAML file.
+
+    Accepts a ROS 2 parameter file (``<node or /**>: ros__parameters: {...}``; all
+    sections are merged, later ones winning) or a plain nested mapping.
+
+    :raises ParameterError: when the file is missing, not YAML or not a mapping
+    """
+    try:
+        with open(path, encoding='utf-8') as stream:
+            tree = yaml.safe_load(stream) or {}
+    except (OSError, yaml.YAMLError) as error:
+        raise ParameterError(f'parameter file {path!r} cannot be read: {error}') from error
+    if not isinstance(tree, dict):
+        raise ParameterError(f'parameter file {path!r} must hold a mapping')
+    sections = [v['ros__parameters'] for v in tree.values()
+                if isinstance(v, dict) and isinstance(v.get('ros__parameters'), dict)]
+    merged = {}
+    for section in sections or [tree]:
+        merged.update(flatten(section))
+    return merged
+
+
+def default_config_path():
+    """Return the path of the shipped ``config/params.yaml`` (installed share or source)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    source = os.path.join(os.path.dirname(here), 'config', 'params.yaml')
+    if os.path.exists(source):
+        return source
+    from ament_index_python.packages import get_package_share_directory
+    return os.path.join(get_package_share_directory('planar2dof_sim'), 'config', 'params.yaml')
+
+
+def validate(values):
+    """
+    Check a complete flat parameter dict; return it with numbers as floats.
+
+    :raises ParameterError: the first problem found, naming the parameter and the range
+    """
+    unknown = sorted(set(values) - set(SCHEMA))
+    if unknown:
+        raise ParameterError(f'unknown parameter {unknown[0]!r}; known parameters: '
+                             + ', '.join(SCHEMA))
+    checked = {name: SCHEMA[name].check(values[name]) for name in SCHEMA}
+    n_links = len(checked['link.mass'])
+    if n_links < 1:
+        raise ParameterError('link.mass must have at least one entry (one per link)')
+    for name in PER_LINK:
+        if len(checked[name]) != n_links:
+            raise ParameterError(f'{name} has {len(checked[name])} entries; it must have one '
+                                 f'per link, {n_links} (the length of link.mass)')
+    if checked['control_period'] > checked['run_duration']:
+        raise ParameterError(f'control_period = {checked["control_period"]} s must be <= '
+                             f'run_duration = {checked["run_duration"]} s')
+    per_via = n_links if checked['trajectory.via_frame'] == 'joint' else 2
+    via = checked['trajectory.via']
+    if not via or len(via) % per_via:
+        raise ParameterError(f'trajectory.via has {len(via)} values; it must hold one or more '
+                             f'via points of {per_via} values each')
+    if checked['trajectory.via_frame'] == 'cartesian' and n_links != 2:
+        raise ParameterError('trajectory.via_frame = cartesian needs a 2-link arm; '
+                             f'this one has {n_links} links')
+    n_via = len(via) // per_via
+    times = checked['trajectory.via_times']
+    duration = checked['trajectory.duration']
+    if len(times) != n_via or any(b <= a for a, b in zip(times, times[1:])) or (
+            times and times[-1] >= duration):
+        raise ParameterError(f'trajectory.via_times = {times} must hold {n_via} strictly '
+                             f'increasing times inside (0, trajectory.duration = {duration} s)')
+    return checked
+
+
+def load(path=None, overrides=None):
+    """
+    Return the validated flat parameters: defaults, then a YAML file, then overrides.
+
+    :param path: YAML file of overrides (None: only the defaults)
+    :param overrides: flat dict of further overrides
+    :raises ParameterError: naming the first bad or unknown parameter
+    """
+    values = {name: spec.default for name, spec in SCHEMA.items()}
+    if path is not None:
+        values.update(read_yaml(path))
+    values.update(overrides or {})
+    return validate(values)
+
+
+@dataclass(frozen=True)
+class ModelParameters:
+    """Physical parameters of the chain (arrays have one entry per link/joint, base first)."""
+
+    gravity: float
+    mass: np.ndarray
+    length: np.ndarray
+    radius: np.ndarray
+    k_xy: np.ndarray
+    k_z: np.ndarray
+    c_xy: np.ndarray
+    c_z: np.ndarray
+    k_tilt: np.ndarray
+    c_tilt: np.ndarray
+    gap: np.ndarray
+
+    @property
+    def n_links(self):
+        """Return the number of links."""
+        return len(self.mass)
+
+    @classmethod
+    def from_values(cls, values):
+        """Build from a validated flat parameter dict (see :func:`load`)."""
+        arrays = {name.split('.')[1]: np.array(values[name]) for name in PER_LINK
+                  if name.startswith(('link.', 'joint.'))}
+        return cls(gravity=values['gravity'], **arrays)
+
+
+def pid_gains(values, joint_index):
+    """Return the :class:`~planar2dof_sim.pid.PidGains` of one joint (0-based index)."""
+    scalar = {name: values['pid.' + name][joint_index] if SCHEMA['pid.' + name].is_array
+              else values['pid.' + name] for name in pid.GAIN_FIELDS}
+    return pid.PidGains(**scalar)
+
+
+def nest(values):
+    """Return a flat dotted-key dict as the nested mapping a YAML file holds."""
+    tree = {}
+    for name, value in values.items():
+        *parents, leaf = name.split('.')
+        node = tree
+        for parent in parents:
+            node = node.setdefault(parent, {})
+        node[leaf] = value
+    return tree
+
+
+def ros_parameter_file(values=None):
+    """
+    Return a ROS 2 parameter file (``/**: ros__parameters:``) of every parameter.
+
+    :param values: flat parameters (default: the schema defaults)
+    """
+    values = values or {name: spec.default for name, spec in SCHEMA.items()}
+    body = yaml.safe_dump({'/**': {'ros__parameters': nest(values)}}, sort_keys=False,
+                          default_flow_style=None, allow_unicode=True)
+    return ('# Parameters of every planar2dof_sim node and of `simulate --params`.\n'
+            '# Written by `python -m planar2dof_sim.params`; the schema in params.py holds the\n'
+            '# units and ranges (see README). Override any subset in a file of your own.\n'
+            + body)
+
+
+if __name__ == '__main__':
+    print(ros_parameter_file(), end='')

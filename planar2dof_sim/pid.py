@@ -1,0 +1,331 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Scalar PID law for one joint of the planar two-link arm.
+
+Per joint and control step *k* (fixed period ``dt``)::
+
+    e[k]   = q_des[k] - q[k]                                   [rad]
+    ė[k]   = qd_des[k] - qd[k]                                 [rad/s]
+    ė_f[k] = a·ė_f[k-1] + (1 - a)·ė[k],   a = exp(-dt/τ)       (a = 0 when τ = 0)
+    u[k]   = Kp·e[k] + I[k] + Kd·ė_f[k]                        [N·m]
+    u_sat  = min(max(u[k], -effort_limit), effort_limit)
+
+The derivative acts on the rate error built from the measured joint rate and the
+setpoint rate, never on a numerical difference of ``e``: a jump of the position setpoint
+(or a via point) moves only the P term, so there is no derivative kick.
+
+The low-pass on ``ė`` is the step-invariant (zero-order-hold) discretisation of
+``τ·ẏ + y = ė``, fed with the current sample so that the filter adds no extra period of
+delay.
+
+``I[k]`` is the integral term ``Ki·∫e dt`` itself, stored in torque units [N·m] so that a
+change of ``ki`` is bumpless. It is advanced by forward Euler *after* the output has been
+computed, so ``I[k]`` contains ``e[0] … e[k-1]`` and the output at step *k* depends on
+``e[k]`` only through the P and D terms. Anti-windup strategies:
+
+``'clamp'``
+    conditional integration: the integral is frozen on a step where the unsaturated
+    output is beyond the limit and ``e`` has the sign of that saturation; the integral term
+    is also kept within ``±effort_limit``.
+``'back_calculation'``
+    ``I[k+1] = I[k] + dt·(Ki·e[k] + (u_sat[k] - u[k])/Tt)`` with the tracking time
+    constant ``Tt``.
+``'none'``
+    plain integration, for comparison.
+
+With ``ki = 0`` the integral term is held whatever the strategy.
+
+No ROS import: the ranges in :data:`GAIN_FIELDS` are the single source for both
+:meth:`PidGains.validate` and the ROS parameter descriptors built elsewhere.
+"""
+
+from dataclasses import dataclass, KW_ONLY
+import math
+from numbers import Real
+from types import MappingProxyType
+
+ANTI_WINDUP_STRATEGIES = ('clamp', 'back_calculation', 'none')
+
+
+class PidParameterError(ValueError):
+    """A PID gain or the control period is outside its accepted range."""
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """
+    Accepted range, unit and meaning of one controller parameter.
+
+    A numeric field must be a finite real number ``>= minimum`` (``> minimum`` when
+    ``minimum_inclusive`` is false); a string field must be one of ``choices``.
+
+    :param name: parameter name, as in :class:`PidGains` and in error messages
+    :param unit: SI unit of the value; empty for a string field
+    :param description: one-line meaning, suitable for a ROS parameter descriptor
+    :param minimum: lower bound of a numeric field, in ``unit``
+    :param minimum_inclusive: whether ``minimum`` itself is accepted
+    :param choices: accepted values of a string field; empty for a numeric field
+    """
+
+    name: str
+    unit: str
+    description: str
+    minimum: float = 0.0
+    minimum_inclusive: bool = True
+    choices: tuple[str, ...] = ()
+
+    def constraint(self) -> str:
+        """
+        Describe the accepted values in words.
+
+        :return: e.g. ``'must be a finite number >= 0 [N·m/rad]'``
+        """
+        if self.choices:
+            return 'must be one of ' + ', '.join(repr(choice) for choice in self.choices)
+        relation = '>=' if self.minimum_inclusive else '>'
+        return f'must be a finite number {relation} {self.minimum:g} [{self.unit}]'
+
+    def check(self, value) -> None:
+        """
+        Raise unless ``value`` is accepted for this field.
+
+        :param value: candidate value of the field
+        :raises PidParameterError: naming the field, the value and :meth:`constraint`
+        """
+        if self.choices:
+            accepted = isinstance(value, str) and value in self.choices
+        elif isinstance(value, bool) or not isinstance(value, Real):
+            # bool is a Real subclass, but True as a gain is a configuration mistake.
+            accepted = False
+        elif self.minimum_inclusive:
+            accepted = math.isfinite(value) and value >= self.minimum
+        else:
+            accepted = math.isfinite(value) and value > self.minimum
+        if not accepted:
+            raise PidParameterError(
+                f'{self.name} = {value!r} is out of range: {self.constraint()}')
+
+
+#: Range, unit and description of every :class:`PidGains` field, in declaration order.
+GAIN_FIELDS = MappingProxyType({spec.name: spec for spec in (
+    FieldSpec('kp', 'N·m/rad', 'proportional gain'),
+    FieldSpec('ki', 'N·m/(rad·s)', 'integral gain'),
+    FieldSpec('kd', 'N·m·s/rad', 'derivative gain, on the joint-rate error qd_des - qd'),
+    FieldSpec('derivative_filter_tau', 's',
+              'time constant of the first-order low-pass on the rate error; 0 = no filter'),
+    FieldSpec('effort_limit', 'N·m', 'symmetric saturation of the joint effort',
+              minimum_inclusive=False),
+    FieldSpec('anti_windup', '', 'integrator anti-windup strategy',
+              choices=ANTI_WINDUP_STRATEGIES),
+    FieldSpec('tracking_time_constant', 's',
+              'back-calculation tracking time constant (anti_windup = back_calculation)',
+              minimum_inclusive=False),
+)})
+
+#: Range of the control period passed to :class:`PidController`.
+DT_FIELD = FieldSpec('dt', 's', 'fixed control period', minimum_inclusive=False)
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """
+    Gains and limits of one joint's PID controller.
+
+    Frozen, so a controller's cached coefficients cannot go stale behind its back; use
+    :func:`dataclasses.replace` and :meth:`PidController.set_gains` to change them. The
+    fields after ``kd`` are keyword-only because ``effort_limit`` has no sensible default.
+    Ranges are in :data:`GAIN_FIELDS`.
+
+    :param kp: proportional gain [N·m/rad]
+    :param ki: integral gain [N·m/(rad·s)]
+    :param kd: derivative gain [N·m·s/rad]
+    :param derivative_filter_tau: time constant of the low-pass on the rate error [s];
+        0 disables the filter
+    :param effort_limit: output saturation ±effort_limit [N·m]; finite, > 0
+    :param anti_windup: ``'clamp'``, ``'back_calculation'`` or ``'none'``
+    :param tracking_time_constant: back-calculation tracking time constant Tt [s]
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    _: KW_ONLY
+    derivative_filter_tau: float = 0.0
+    effort_limit: float
+    anti_windup: str = 'clamp'
+    tracking_time_constant: float = 0.1
+
+    def validate(self) -> None:
+        """
+        Check every field against :data:`GAIN_FIELDS`.
+
+        :raises PidParameterError: for the first field out of range, naming it, its value
+            and the accepted range
+        """
+        for name, spec in GAIN_FIELDS.items():
+            spec.check(getattr(self, name))
+
+
+class PidController:
+    """
+    PID controller of one joint, stepped at a fixed period.
+
+    :param gains: gains and limits; validated here
+    :param dt: control period [s]; finite, > 0
+    :raises PidParameterError: if ``gains`` or ``dt`` is out of range, or if
+        ``anti_windup = 'back_calculation'`` with ``tracking_time_constant < dt``
+    """
+
+    def __init__(self, gains: PidGains, dt: float) -> None:
+        """Validate ``dt`` and ``gains`` and start from zero integral and filter state."""
+        DT_FIELD.check(dt)
+        self._dt = float(dt)
+        self._integral = 0.0
+        self._rate_error_filtered = 0.0
+        self._clear_diagnostics()
+        self.set_gains(gains)
+
+    def set_gains(self, gains: PidGains) -> None:
+        """
+        Replace the gains without resetting the controller.
+
+        The integral is stored as the integral term Ki·∫e [N·m], so a change of ``ki``
+        changes only its future slope, not its value: the output does not jump. Setting
+        ``ki`` to 0 therefore holds the accumulated term; :meth:`reset` drops it. With
+        ``'clamp'`` the held term is brought within the new ``±effort_limit``.
+
+        Back-calculation requires ``tracking_time_constant >= dt``: the forward-Euler
+        tracking step removes a fraction dt/Tt of the excess per period, which overshoots
+        for dt/Tt > 1 and diverges for dt/Tt > 2.
+
+        :param gains: new gains and limits
+        :raises PidParameterError: if ``gains`` is out of range; nothing is changed then
+        """
+        gains.validate()
+        if gains.anti_windup == 'back_calculation' and gains.tracking_time_constant < self._dt:
+            raise PidParameterError(
+                f'tracking_time_constant = {gains.tracking_time_constant!r} is out of range: '
+                f'must be >= dt = {self._dt!r} [s] with anti_windup = {gains.anti_windup!r}')
+        self._gains = gains
+        self._kp = float(gains.kp)
+        self._ki_dt = gains.ki * self._dt
+        self._kd = float(gains.kd)
+        tau = gains.derivative_filter_tau
+        self._filter_pole = math.exp(-self._dt / tau) if tau > 0.0 else 0.0
+        self._limit = float(gains.effort_limit)
+        self._anti_windup = gains.anti_windup
+        self._tracking_gain = self._dt / gains.tracking_time_constant
+        if self._anti_windup == 'clamp':
+            self._integral = min(max(self._integral, -self._limit), self._limit)
+
+    def reset(self) -> None:
+        """Zero the integral and derivative-filter state and the last-update diagnostics."""
+        self._integral = 0.0
+        self._rate_error_filtered = 0.0
+        self._clear_diagnostics()
+
+    def update(self, q_des: float, qd_des: float, q: float, qd: float) -> float:
+        """
+        Advance the controller by one period and return the joint effort.
+
+        :param q_des: position setpoint [rad]
+        :param qd_des: rate setpoint [rad/s]
+        :param q: measured position [rad]
+        :param qd: measured rate [rad/s]
+        :return: effort saturated to ±effort_limit [N·m]
+        :raises ValueError: naming the first non-finite argument; the state is unchanged
+        """
+        isfinite = math.isfinite
+        if not (isfinite(q_des) and isfinite(qd_des) and isfinite(q) and isfinite(qd)):
+            for name, value in (('q_des', q_des), ('qd_des', qd_des), ('q', q), ('qd', qd)):
+                if not isfinite(value):
+                    raise ValueError(f'{name} = {value!r} is not finite')
+
+        error = q_des - q
+        pole = self._filter_pole
+        rate_error = pole * self._rate_error_filtered + (1.0 - pole) * (qd_des - qd)
+
+        p_term = self._kp * error
+        i_term = self._integral
+        d_term = self._kd * rate_error
+        unsaturated = p_term + i_term + d_term
+        limit = self._limit
+        if unsaturated > limit:
+            output = limit
+        elif unsaturated < -limit:
+            output = -limit
+        else:
+            output = unsaturated
+        saturated = output != unsaturated
+
+        ki_dt = self._ki_dt
+        # Without this guard back-calculation alone would turn a saturated PD controller's
+        # excess into a persistent offset that no integral gain ever unwinds.
+        if ki_dt > 0.0:
+            anti_windup = self._anti_windup
+            if anti_windup == 'clamp':
+                if not (saturated and error * unsaturated > 0.0):
+                    self._integral = min(max(i_term + ki_dt * error, -limit), limit)
+            elif anti_windup == 'back_calculation':
+                self._integral = (i_term + ki_dt * error
+                                  + self._tracking_gain * (output - unsaturated))
+            else:
+                self._integral = i_term + ki_dt * error
+        self._rate_error_filtered = rate_error
+
+        self._p_term = p_term
+        self._i_term = i_term
+        self._d_term = d_term
+        self._unsaturated = unsaturated
+        self._saturated = saturated
+        return output
+
+    @property
+    def gains(self) -> PidGains:
+        """Gains in use (read-only; change them with :meth:`set_gains`)."""
+        return self._gains
+
+    @property
+    def p_term(self) -> float:
+        """Proportional term Kp·e of the last update [N·m]."""
+        return self._p_term
+
+    @property
+    def i_term(self) -> float:
+        """Integral term of the last update, from e up to the previous step [N·m]."""
+        return self._i_term
+
+    @property
+    def d_term(self) -> float:
+        """D term Kd·ė_f of the last update, on the filtered rate error [N·m]."""
+        return self._d_term
+
+    @property
+    def unsaturated_output(self) -> float:
+        """Sum of the P, I and D terms of the last update, before saturation [N·m]."""
+        return self._unsaturated
+
+    @property
+    def saturated(self) -> bool:
+        """Whether the last update's output was clipped to ±effort_limit."""
+        return self._saturated
+
+    def _clear_diagnostics(self) -> None:
+        self._p_term = 0.0
+        self._i_term = 0.0
+        self._d_term = 0.0
+        self._unsaturated = 0.0
+        self._saturated = False

@@ -1,0 +1,123 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``simulate``: the paper's closed-loop maneuver offline, in one process, without DDS."""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from . import closed_loop, params
+from .integrator import METHODS, NonFiniteStateError
+
+
+def parse_arguments(argv):
+    """Return the parsed command line."""
+    parser = argparse.ArgumentParser(
+        prog='simulate', description='Run the two-link arm closed loop offline (no ROS).')
+    parser.add_argument('--params', metavar='FILE',
+                        help='YAML overrides of any model, trajectory or controller value '
+                             '(ROS parameter file or plain mapping)')
+    parser.add_argument('--method', choices=METHODS,
+                        help='solve_ivp method (default: integrator.method, RK45)')
+    parser.add_argument('--duration', type=float, metavar='S',
+                        help='simulated time [s] (default: run_duration)')
+    parser.add_argument('--csv', metavar='PATH', help='write one row per control step here')
+    parser.add_argument('--quiet', action='store_true', help='no progress line')
+    return parser.parse_args(argv)
+
+
+def table3(record, values):
+    """Return the lines of Table 3 (initial, set, achieved angle per joint)."""
+    lines = ['Table 3: initial and final joint angles',
+             f'{"joint":<7}{"initial":>10}{"set":>10}{"achieved":>11}{"paper":>10}']
+    paper = closed_loop.PAPER_ACHIEVED_DEG if record.q.shape[1] == 2 else ()
+    for j in range(record.q.shape[1]):
+        reference = (closed_loop.degrees_minutes(np.radians(paper[j]))
+                     if j < len(paper) else '-')
+        lines.append(f'θ{j + 1:<6}'
+                     f'{closed_loop.degrees_minutes(values["trajectory.start"][j]):>10}'
+                     f'{closed_loop.degrees_minutes(values["trajectory.final"][j]):>10}'
+                     f'{closed_loop.degrees_minutes(record.q[-1, j]):>11}{reference:>10}')
+    return lines
+
+
+def summary(record, values, wall_time):
+    """Return the printed summary: Table 3, tracking errors, energy balance, timing."""
+    peak, rms = record.tracking_error()
+    simulated = record.t[-1]
+    lines = table3(record, values)
+    lines.append('tracking error e = q_des − q:')
+    for j in range(len(peak)):
+        lines.append(f'  joint{j + 1}: max {np.degrees(peak[j]):.4f}° '
+                     f'({peak[j]:.3e} rad), RMS {np.degrees(rms[j]):.4f}°')
+    final_error = np.degrees(np.array(values['trajectory.final']) - record.q[-1])
+    lines.append('final error: ' + ', '.join(f'joint{j + 1} {e:+.4f}°'
+                                             for j, e in enumerate(final_error)))
+    lines.append(f'energy balance residual: {record.energy_residual():.3e} (relative; '
+                 f'ΔE_stored = {record.stored_energy[-1] - record.stored_energy[0]:.6f} J, '
+                 f'actuator work = {record.actuator_work[-1]:.6f} J, '
+                 f'dissipated = {record.dissipated_energy[-1]:.6f} J)')
+    lines.append(f'integrator: {values["integrator.method"]} (rtol {values["integrator.rtol"]:g},'
+                 f' atol {values["integrator.atol"]:g}), control period '
+                 f'{values["control_period"] * 1e3:g} ms')
+    lines.append(f'wall time: {wall_time:.2f} s for {simulated:.3f} s simulated, '
+                 f'real-time factor {simulated / wall_time:.3f}')
+    return lines
+
+
+def write_csv(path, record):
+    """Write the per-step table with a header row (SI units)."""
+    names, table = record.csv_columns()
+    np.savetxt(path, table, delimiter=',', header=','.join(names), comments='', fmt='%.12g')
+
+
+def main(argv=None):
+    """Entry point of ``ros2 run planar2dof_sim simulate``."""
+    args = parse_arguments(sys.argv[1:] if argv is None else argv)
+    overrides = {}
+    if args.method:
+        overrides['integrator.method'] = args.method
+    if args.duration is not None:
+        overrides['run_duration'] = args.duration
+    try:
+        values = params.load(args.params, overrides)
+    except params.ParameterError as error:
+        print(f'simulate: {error}', file=sys.stderr)
+        return 2
+
+    def progress(k, n_steps):
+        if not args.quiet and (k % 500 == 0 or k == n_steps) and sys.stderr.isatty():
+            print(f'\r  t = {k * values["control_period"]:7.3f} s', end='', file=sys.stderr)
+
+    start = time.perf_counter()
+    try:
+        record = closed_loop.run(values, progress)
+    except (NonFiniteStateError, ValueError) as error:
+        print(f'\nsimulate: {error}', file=sys.stderr)
+        return 1
+    wall_time = time.perf_counter() - start
+    if not args.quiet and sys.stderr.isatty():
+        print(file=sys.stderr)
+    print('\n'.join(summary(record, values, wall_time)))
+    if args.csv:
+        write_csv(args.csv, record)
+        print(f'CSV: {args.csv} ({len(record.t)} rows)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

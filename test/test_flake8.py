@@ -1,0 +1,31 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""ament_flake8 over the package, its tests and setup.py."""
+
+from pathlib import Path
+
+from ament_flake8.main import main_with_errors
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CHECKED = [str(ROOT / name) for name in ('planar2dof_sim', 'test', 'bench', 'setup.py')]
+
+
+@pytest.mark.flake8
+@pytest.mark.linter
+def test_flake8():
+    """Prove that the code follows the ROS 2 flake8 configuration."""
+    rc, errors = main_with_errors(argv=CHECKED)
+    assert rc == 0, f'{len(errors)} flake8 error(s):\n' + '\n'.join(map(str, errors))
