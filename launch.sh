@@ -2,17 +2,131 @@
 # Copyright 2026 The planar2dof_sim Authors
 # SPDX-License-Identifier: Apache-2.0
 #
-# Main job: set-up if needed, then the paper's maneuver. Until the ROS node set lands this
-# runs the offline closed loop and keeps its CSV in bags/<run-id>/.
+# Main job: set-up if needed, then the paper's maneuver through the ROS node set (plant,
+# trajectory, one PID per joint, recorder), each in its own process group, recorded to
+# bags/<run-id>/ (bags/latest points at the newest). No `ros2 launch`.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+usage() {
+  cat <<USAGE
+usage: ./launch.sh [--realtime|--lockstep] [--duration S] [--params FILE] [--no-record]
+                   [--bag NAME]
+  --lockstep     step when every PID answered the current step (default; deterministic)
+  --realtime     step on the wall clock with the latest commands
+  --duration S   simulated time [s] (default: run_duration, 10 s)
+  --params FILE  ROS parameter file (default: the installed config/params.yaml)
+  --no-record    do not start the recorder
+  --bag NAME     bag directory name under bags/ (default: run_<date>_<time>)
+USAGE
+}
+mode=lockstep duration='' params_file='' record=1 bag_name=''
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --realtime) mode=realtime ;;
+    --lockstep) mode=lockstep ;;
+    --duration) duration=${2:?--duration needs a value}; shift ;;
+    --params) params_file=$(realpath "${2:?--params needs a file}"); shift ;;
+    --no-record) record=0 ;;
+    --bag) bag_name=${2:?--bag needs a name}; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "launch.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
+  esac
+  shift
+done
 cd "$root"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 ./scripts/setup.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
-run_id=${RUN_ID:-run_$(date +%Y%m%d_%H%M%S)}
-mkdir -p "bags/$run_id"
-simulate --csv "bags/$run_id/simulate.csv" "$@"
-ln -sfn "$run_id" bags/latest
-echo "run: bags/$run_id"
+
+run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)}
+logs="log/runs/$run_id"
+mkdir -p "$logs" bags
+[ -n "$params_file" ] || params_file="$root/install/planar2dof_sim/share/planar2dof_sim/config/params.yaml"
+common=(--params-file "$params_file" -p "plant.mode:=$mode" -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
+[ -n "$duration" ] && common+=(-p "run_duration:=$duration")
+
+exe() {  # ros2 run where a ROS install provides it, else the same installed executable
+  if command -v ros2 >/dev/null 2>&1; then echo "ros2 run planar2dof_sim $1"
+  else echo "$root/install/planar2dof_sim/lib/planar2dof_sim/$1"; fi
+}
+declare -A pids=()
+start() {  # name, executable, args...: own process group, output to the run's log folder
+  local name=$1; shift
+  # shellcheck disable=SC2046
+  setsid $(exe "$1") "${@:2}" > "$logs/$name.log" 2>&1 &
+  pids[$name]=$!
+}
+stop_all() {
+  local name
+  for name in "${!pids[@]}"; do kill -INT -- "-${pids[$name]}" 2>/dev/null || true; done
+  for _ in $(seq 50); do
+    local alive=0
+    for name in "${!pids[@]}"; do kill -0 "${pids[$name]}" 2>/dev/null && alive=1; done
+    [ $alive = 0 ] && return 0
+    sleep 0.1
+  done
+  for name in "${!pids[@]}"; do
+    if kill -0 "${pids[$name]}" 2>/dev/null; then
+      echo "launch.sh: $name ignored SIGINT; sending SIGTERM, then SIGKILL" >&2
+      kill -TERM -- "-${pids[$name]}" 2>/dev/null || true
+      sleep 2
+      kill -KILL -- "-${pids[$name]}" 2>/dev/null || true
+    fi
+  done
+}
+trap 'stop_all; exit 130' INT TERM
+
+if [ $record = 1 ]; then
+  bag="bags/$run_id"
+  [ -e "$bag" ] && { echo "launch.sh: $bag exists; choose another --bag" >&2; exit 2; }
+  start recorder recorder --ros-args -p "bag_path:=$root/$bag"
+  for _ in $(seq 300); do
+    grep -q 'recorder ready:' "$logs/recorder.log" 2>/dev/null && break
+    kill -0 "${pids[recorder]}" 2>/dev/null || break
+    sleep 0.05
+  done
+  grep -q 'recorder ready:' "$logs/recorder.log" || { cat "$logs/recorder.log" >&2; stop_all; exit 1; }
+fi
+start trajectory trajectory --ros-args "${common[@]}" -p use_sim_time:=true
+joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
+for j in $(seq "$joints"); do
+  start "pid_joint$j" pid --ros-args -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}" -p use_sim_time:=true
+done
+start plant plant --ros-args "${common[@]}"
+echo "launch.sh: $mode run '$run_id': plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
+
+tail -n +1 -f "$logs/plant.log" --pid "${pids[plant]}" | grep --line-buffered -E 'plant: (t =|run complete|node set)|ERROR|WARN' &
+tail_pid=$!
+status=0
+while kill -0 "${pids[plant]}" 2>/dev/null; do
+  for name in "${!pids[@]}"; do
+    if ! kill -0 "${pids[$name]}" 2>/dev/null && [ "$name" != plant ]; then
+      echo "launch.sh: $name died during the run (see $logs/$name.log):" >&2
+      tail -n 3 "$logs/$name.log" >&2
+      status=1
+    fi
+  done
+  [ $status = 0 ] || break
+  sleep 0.2
+done
+if [ $status = 0 ]; then
+  wait "${pids[plant]}" || status=$?
+  unset 'pids[plant]'
+fi
+kill "$tail_pid" 2>/dev/null || true
+stop_all
+for name in "${!pids[@]}"; do
+  rc=0
+  wait "${pids[$name]}" || rc=$?
+  [ $rc = 0 ] || { echo "launch.sh: $name exited with status $rc" >&2; status=1; }
+done
+[ $status = 0 ] || echo "launch.sh: plant exited with status $status (see $logs/plant.log)" >&2
+
+if [ $record = 1 ]; then
+  ln -sfn "$run_id" bags/latest
+  grep -h 'recorded ' "$logs/recorder.log" | sed 's/^.*\] //' || true
+  run_summary "$bag" --params "$params_file" || status=1
+  echo "bag: $bag (bags/latest)"
+fi
+exit "$status"

@@ -39,6 +39,11 @@ setup(
     entry_points={
         'console_scripts': [
             'simulate = planar2dof_sim.simulate:main',
+            'plant = planar2dof_sim.plant_node:main',
+            'trajectory = planar2dof_sim.trajectory_node:main',
+            'pid = planar2dof_sim.pid_node:main',
+            'run_summary = planar2dof_sim.run_summary:main',
+            'recorder = planar2dof_sim.recorder_node:main',
         ],
     },
 )

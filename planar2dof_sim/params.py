@@ -23,6 +23,7 @@ The same YAML file serves ``--ros-args --params-file`` (under ``/**: ros__parame
 and ``simulate --params``; a file may hold only the values it overrides.
 """
 
+import array
 from dataclasses import dataclass
 import math
 from numbers import Real
@@ -85,7 +86,7 @@ class ParamSpec:
 
     def _accepts(self, value):
         if self.choices:
-            return isinstance(value, str) and value in self.choices
+            return type(value) is type(self.choices[0]) and value in self.choices
         # bool is a Real subclass, but True as a mass is a configuration mistake.
         if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
             return False
@@ -105,7 +106,7 @@ class ParamSpec:
                 raise ParameterError(f'{self.name} = {value!r} is out of range: '
                                      f'{self.constraint()}')
             return value if self.choices else float(value)
-        if not isinstance(value, (list, tuple, np.ndarray)):
+        if not isinstance(value, (list, tuple, np.ndarray, array.array)):
             raise ParameterError(f'{self.name} = {value!r} must be a list of numbers; '
                                  f'each {self.constraint()}')
         for i, item in enumerate(value):
@@ -180,6 +181,15 @@ SCHEMA = {spec.name: spec for spec in (
               minimum=0.0, minimum_inclusive=False, maximum=0.1),
     ParamSpec('run_duration', 10.0, 's', 'simulated time of a run',
               minimum=0.0, minimum_inclusive=False),
+    ParamSpec('plant.mode', 'lockstep', '',
+              'lockstep: step once the command of every joint for the current step is in; '
+              'realtime: step on the wall clock with the latest commands (zero-order hold)',
+              choices=('lockstep', 'realtime')),
+    ParamSpec('plant.exit_when_done', True, '',
+              'plant exits (status 0) after publishing /run_complete', choices=(True, False)),
+    ParamSpec('wait_for_recorder', False, '',
+              'publishers wait for one more subscriber (the recorder) before the run starts',
+              choices=(True, False)),
     ParamSpec('integrator.method', 'RK45', '',
               "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff)",
               choices=('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')),

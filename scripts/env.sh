@@ -12,8 +12,11 @@ if [ -x "$_p2d_root/.venv/bin/python" ] && ! { [ "${ROS_DISTRO:-}" = "jazzy" ] &
     *) export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
   esac
 fi
+# colcon's setup scripts read unset variables; callers may run under `set -u`.
+case $- in *u*) _p2d_nounset=1; set +u ;; *) _p2d_nounset= ;; esac
 # shellcheck disable=SC1091
 source "$_p2d_root/install/setup.bash"
+[ -n "$_p2d_nounset" ] && set -u
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$_p2d_root/log/ros}"
-unset _p2d_root
+unset _p2d_root _p2d_nounset

@@ -1,0 +1,128 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ROS interface in one place: topic names, types and QoS, and sim-time helpers.
+
+Every node, the recorder and the README use this table, so a topic is named once.
+"""
+
+from dataclasses import dataclass
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, PoseArray, WrenchStamped
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+#: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends.
+STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
+#: Published once, kept for late joiners (the plan, the end-of-run flag).
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                         history=HistoryPolicy.KEEP_LAST)
+
+#: Labels of the /energy array, in order, with units.
+ENERGY_LABELS = ('kinetic_energy [J]', 'spring_energy [J]', 'gravity_energy [J]',
+                 'stored_energy [J]', 'dissipated_power [W]', 'actuator_power [W]',
+                 'actuator_work [J]', 'dissipated_energy [J]')
+
+
+@dataclass(frozen=True)
+class Topic:
+    """
+    One topic of the interface.
+
+    :param name: topic name
+    :param type: message class
+    :param qos: QoS profile of its publishers and subscribers
+    :param publisher: node that publishes it
+    :param rate: publication rate, in words
+    :param description: content and units
+    """
+
+    name: str
+    type: type  # noqa: A003 (the ROS word for it)
+    qos: QoSProfile
+    publisher: str
+    rate: str
+    description: str
+
+    @property
+    def type_name(self):
+        """Return the ROS type name, e.g. ``sensor_msgs/msg/JointState``."""
+        module = self.type.__module__.split('.')
+        return f'{module[0]}/{module[1]}/{self.type.__name__}'
+
+
+PER_STEP = 'once per control step (1 kHz of sim time by default)'
+
+CLOCK = Topic('/clock', Clock, STREAM_QOS, 'plant', PER_STEP, 'simulation time')
+JOINT_STATES = Topic(
+    '/joint_states', JointState, STREAM_QOS, 'plant', PER_STEP,
+    'joint1…N: position [rad], velocity [rad/s], effort = torque applied [N·m]; stamp = sim time')
+EFFORT_COMMANDS = Topic(
+    '/effort_commands', JointState, STREAM_QOS, 'pid', PER_STEP,
+    'one joint per message: name [jointN], effort [N·m]; stamp = stamp of the state it answers')
+SETPOINT = Topic(
+    '/setpoint', JointTrajectory, STREAM_QOS, 'trajectory', PER_STEP,
+    'one point: positions [rad], velocities [rad/s], accelerations [rad/s²] for header.stamp')
+PLAN = Topic('/planned_trajectory', JointTrajectory, LATCHED_QOS, 'trajectory', 'once, latched',
+             'the whole plan sampled every 10 ms, time_from_start from t = 0')
+LINK_POSES = Topic('/link_poses', PoseArray, STREAM_QOS, 'plant', PER_STEP,
+                   'centre-of-mass pose of each link, frame world [m]')
+LINK_MOMENTA = Topic('/link_momenta', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
+                     'translational momentum of each link, world frame, rows (px, py, pz) '
+                     '[kg·m/s]')
+END_EFFECTOR = Topic('/end_effector', PointStamped, STREAM_QOS, 'plant', PER_STEP,
+                     'tip of the last link, frame world [m]')
+ENERGY = Topic('/energy', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
+               'energy balance: ' + ', '.join(ENERGY_LABELS))
+RUN_COMPLETE = Topic('/run_complete', Bool, LATCHED_QOS, 'plant', 'once, latched',
+                     'true when run_duration is reached')
+DIAGNOSTICS = Topic('/diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
+                    'warnings and errors (rejected commands, timeouts, failures)')
+
+
+def reaction_topic(joint_name):
+    """Return the reaction-wrench topic of one joint (force and torque on its child)."""
+    return Topic(f'/{joint_name}/reaction', WrenchStamped, STREAM_QOS, 'plant', PER_STEP,
+                 f'wrench of {joint_name} on its child link, frame {joint_name} [N, N·m]')
+
+
+def joint_names(n_joints):
+    """Return the joint names joint1 … jointN."""
+    return [f'joint{i + 1}' for i in range(n_joints)]
+
+
+def all_topics(n_joints):
+    """Return every topic of a run with ``n_joints`` joints, in README order."""
+    return [CLOCK, JOINT_STATES, EFFORT_COMMANDS, SETPOINT, PLAN, LINK_POSES, LINK_MOMENTA,
+            END_EFFECTOR, ENERGY] + [reaction_topic(j) for j in joint_names(n_joints)] + [
+            RUN_COMPLETE, DIAGNOSTICS]
+
+
+def step_stamp(step, control_period):
+    """Return the sim-time stamp of control step ``step`` (t = step · control_period)."""
+    nanoseconds = round(step * control_period * 1e9)
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def stamp_step(stamp, control_period):
+    """Return the control step a stamp belongs to (inverse of :func:`step_stamp`)."""
+    return round((stamp.sec * 1_000_000_000 + stamp.nanosec) / (control_period * 1e9))

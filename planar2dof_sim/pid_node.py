@@ -1,0 +1,137 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``pid``: the PID law of one joint over topics (one process per joint).
+
+It pairs the joint state and the setpoint of the same step (matched by stamp), computes
+the effort once per step and publishes it stamped with that step. A step seen again (the
+plant re-sending) gets the same command again, so a re-send never advances the integrator.
+"""
+
+import sys
+
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from . import interface, params
+from .pid import GAIN_FIELDS, PidController
+from .ros_params import NodeParameters
+
+CHANGEABLE = tuple('pid.' + name for name in GAIN_FIELDS)
+
+
+class JointPid(Node):
+    """One joint's controller as a ROS node; its gains may change while it runs."""
+
+    def __init__(self):
+        """Declare and check the parameters, then wait for states and setpoints."""
+        super().__init__('pid')
+        self.declare_parameter('joint_name', 'joint1', ParameterDescriptor(
+            description='joint this controller drives: joint1 … jointN', read_only=True))
+        self.parameters = NodeParameters(self, CHANGEABLE, self._on_change)
+        values = self.parameters.values
+        self.joint = self.get_parameter('joint_name').value
+        names = interface.joint_names(len(values['link.mass']))
+        if self.joint not in names:
+            raise params.ParameterError(f'joint_name = {self.joint!r} is out of range: must '
+                                        f'be one of {", ".join(names)}')
+        self.index = names.index(self.joint)
+        self.dt = values['control_period']
+        self.controller = PidController(params.pid_gains(values, self.index), self.dt)
+        self.states = {}
+        self.setpoints = {}
+        self.last_step = -1
+        self.last_command = None
+        self.published = 0
+        self._commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
+                                               interface.EFFORT_COMMANDS.name,
+                                               interface.EFFORT_COMMANDS.qos)
+        self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
+                                 self._on_state, interface.JOINT_STATES.qos)
+        self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,
+                                 self._on_setpoint, interface.SETPOINT.qos)
+        gains = self.controller.gains
+        self.get_logger().info(f'pid {self.joint}: kp {gains.kp:g}, ki {gains.ki:g}, '
+                               f'kd {gains.kd:g}, effort limit {gains.effort_limit:g} N·m, '
+                               f'anti-windup {gains.anti_windup}')
+
+    def _on_change(self, values):
+        self.controller.set_gains(params.pid_gains(values, self.index))
+        self.get_logger().info(f'pid {self.joint}: gains now {self.controller.gains}')
+
+    def _on_state(self, msg):
+        if self.joint not in msg.name:
+            return
+        i = msg.name.index(self.joint)
+        step = interface.stamp_step(msg.header.stamp, self.dt)
+        self.states[step] = (msg.position[i], msg.velocity[i])
+        self._answer(step)
+
+    def _on_setpoint(self, msg):
+        if not msg.points or self.joint not in msg.joint_names:
+            return
+        i = msg.joint_names.index(self.joint)
+        point = msg.points[0]
+        step = interface.stamp_step(msg.header.stamp, self.dt)
+        self.setpoints[step] = (point.positions[i], point.velocities[i])
+        self._answer(step)
+
+    def _required_subscribers(self):
+        return 1 + (1 if self.parameters.values['wait_for_recorder'] else 0)
+
+    def _answer(self, step):
+        if step not in self.states or step not in self.setpoints or step < self.last_step:
+            return
+        if self._commands.get_subscription_count() < self._required_subscribers():
+            return  # the plant sends this step again once everybody listens
+        if step != self.last_step:
+            (q, qd), (q_des, qd_des) = self.states[step], self.setpoints[step]
+            command = JointState(name=[self.joint],
+                                 effort=[self.controller.update(q_des, qd_des, q, qd)])
+            command.header.stamp = interface.step_stamp(step, self.dt)
+            self.last_step, self.last_command = step, command
+            self.states = {k: v for k, v in self.states.items() if k > step}
+            self.setpoints = {k: v for k, v in self.setpoints.items() if k > step}
+        self._commands.publish(self.last_command)
+        self.published += 1
+
+
+def main(args=None):
+    """Run one joint's PID until a signal."""
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = JointPid()
+        rclpy.spin(node)
+    except params.ParameterError as error:
+        print(f'pid: {error}', file=sys.stderr)
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            # The context may be gone after a signal: print rather than log.
+            print(f'pid {node.joint}: published {node.published} commands', file=sys.stderr)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

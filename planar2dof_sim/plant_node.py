@@ -1,0 +1,249 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``plant``: owns the model state and the simulation clock; publishes what the arm does.
+
+Lockstep (default): the plant publishes the state of step k, waits until it holds the
+effort command of every joint stamped for step k, integrates one control period with those
+efforts held, and publishes step k + 1. Realtime: a wall-clock timer steps the model every
+control period with the latest command of each joint (zero-order hold).
+"""
+
+import math
+import sys
+
+from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, WrenchStamped
+import numpy as np
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+
+from . import closed_loop, interface, params
+from .integrator import NonFiniteStateError
+from .ros_params import NodeParameters
+
+#: Wall time without an answer after which the plant sends the current step again [s].
+RESEND_PERIOD = 0.25
+
+
+class Plant(Node):
+    """The simulated arm as a ROS node (see the module docstring for the timing)."""
+
+    def __init__(self):
+        """Declare and check the parameters, build the model, set up the topics."""
+        super().__init__('plant')
+        self.values = NodeParameters(self).values
+        self.chain, self.integrator, self.state = closed_loop.build_plant(self.values)
+        self.joint_names = interface.joint_names(self.chain.n_links)
+        self.dt = self.values['control_period']
+        self.n_steps = closed_loop.step_count(self.values)
+        self.step = 0
+        self.applied = [0.0] * self.chain.n_links
+        self.commands = {}
+        self.done = False
+        self.exit_code = 0
+        self.started = False
+        self.published = 0
+        self._topic_publishers = {
+            topic.name: self.create_publisher(topic.type, topic.name, topic.qos)
+            for topic in self._own_topics()}
+        self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
+                                 self._on_command, interface.EFFORT_COMMANDS.qos)
+        self._start_timer = self.create_timer(0.05, self._try_start)
+        self._last_publish = self.get_clock().now()
+        self._resend_timer = None
+        self._realtime_timer = None
+        self.get_logger().info(
+            f'plant: {self.chain.n_links} links, mode {self.values["plant.mode"]}, '
+            f'control period {self.dt * 1e3:g} ms, run {self.values["run_duration"]:g} s, '
+            f'integrator {self.values["integrator.method"]}; waiting for the node set')
+
+    def _own_topics(self):
+        return [interface.CLOCK, interface.JOINT_STATES, interface.LINK_POSES,
+                interface.LINK_MOMENTA, interface.END_EFFECTOR, interface.ENERGY,
+                interface.RUN_COMPLETE, interface.DIAGNOSTICS] + [
+            interface.reaction_topic(name) for name in self.joint_names]
+
+    def _required_subscribers(self, topic_name):
+        recorder = 1 if self.values['wait_for_recorder'] else 0
+        if topic_name == interface.JOINT_STATES.name:
+            return len(self.joint_names) + recorder
+        if topic_name == interface.CLOCK.name:
+            return 1 + recorder
+        if topic_name in (interface.RUN_COMPLETE.name, interface.DIAGNOSTICS.name):
+            return 0
+        return recorder
+
+    def _try_start(self):
+        lockstep = self.values['plant.mode'] == 'lockstep'
+        if lockstep and self.count_publishers(interface.EFFORT_COMMANDS.name) < len(
+                self.joint_names):
+            return
+        if lockstep and self.count_publishers(interface.SETPOINT.name) < 1:
+            return
+        if any(self.count_subscribers(name) < self._required_subscribers(name)
+               for name in self._topic_publishers):
+            return
+        self._start_timer.cancel()
+        self.started = True
+        self._start_time = self.get_clock().now()
+        self.get_logger().info('plant: node set matched, run starts')
+        self._publish_state()
+        if lockstep:
+            self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
+        else:
+            self._realtime_timer = self.create_timer(self.dt, self._advance)
+
+    def _on_command(self, msg):
+        if len(msg.name) != 1 or len(msg.effort) != 1 or msg.name[0] not in self.joint_names:
+            return
+        effort = msg.effort[0]
+        if not math.isfinite(effort):
+            return
+        if self.values['plant.mode'] == 'realtime':
+            self.commands[msg.name[0]] = effort
+            return
+        if interface.stamp_step(msg.header.stamp, self.dt) != self.step or not self.started:
+            return
+        self.commands[msg.name[0]] = effort
+        if len(self.commands) == len(self.joint_names):
+            self._advance()
+
+    def _advance(self):
+        if self.done:
+            return
+        self.applied = [self.commands.get(name, self.applied[i]) if
+                        self.values['plant.mode'] == 'realtime' else self.commands[name]
+                        for i, name in enumerate(self.joint_names)]
+        if self.values['plant.mode'] == 'lockstep':
+            self.commands = {}
+        try:
+            self.state = self.integrator.step(self.state, self.applied, self.step * self.dt,
+                                              self.dt)
+        except NonFiniteStateError as error:
+            self.get_logger().error(f'plant: {error}; stopping')
+            self.done, self.exit_code = True, 1
+            return
+        self.step += 1
+        self._publish_state()
+        if self.step % round(1.0 / self.dt) == 0:
+            self._log_progress()
+        if self.step >= self.n_steps:
+            self._finish()
+
+    def _log_progress(self):
+        wall = (self.get_clock().now() - self._start_time).nanoseconds * 1e-9
+        self.get_logger().info(f'plant: t = {self.step * self.dt:.3f} s, real-time factor '
+                               f'{self.step * self.dt / wall:.3f}')
+
+    def _resend(self):
+        if self.done:
+            return
+        age = (self.get_clock().now() - self._last_publish).nanoseconds * 1e-9
+        if age >= RESEND_PERIOD:
+            missing = [name for name in self.joint_names if name not in self.commands]
+            self.get_logger().warning(f'plant: no command for step {self.step} from '
+                                      f'{", ".join(missing)} after {age:.1f} s; sending again')
+            self._publish_state()
+
+    def _finish(self):
+        self.done = True
+        self._topic_publishers[interface.RUN_COMPLETE.name].publish(Bool(data=True))
+        angles = ', '.join(f'{name} {math.degrees(a):.4f}°' for name, a in
+                           zip(self.joint_names, self._last_outputs.joint_angles))
+        self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
+                               f'({self.step} steps): {angles}; published {self.published} '
+                               'messages per topic')
+
+    def flush(self, timeout=2.0):
+        """Wait until every subscriber acknowledged what was published (reliable QoS) [s]."""
+        for publisher in self._topic_publishers.values():
+            publisher.wait_for_all_acked(Duration(seconds=timeout))
+
+    def _publish_state(self):
+        stamp = interface.step_stamp(self.step, self.dt)
+        out = self.chain.outputs(self.state, self.applied)
+        self._last_outputs = out
+        publish = self._topic_publishers
+        publish[interface.CLOCK.name].publish(Clock(clock=stamp))
+        joint_state = JointState(name=self.joint_names, position=out.joint_angles.tolist(),
+                                 velocity=out.joint_rates.tolist(), effort=list(self.applied))
+        joint_state.header.stamp = stamp
+        publish[interface.JOINT_STATES.name].publish(joint_state)
+        poses = PoseArray(poses=[Pose(position=Point(x=p[0], y=p[1], z=p[2]),
+                                      orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
+                                 for p, q in zip(out.cm_positions.tolist(),
+                                                 out.link_orientations.tolist())])
+        poses.header.stamp, poses.header.frame_id = stamp, 'world'
+        publish[interface.LINK_POSES.name].publish(poses)
+        publish[interface.LINK_MOMENTA.name].publish(_matrix(out.link_momenta,
+                                                             ('link', 'component')))
+        tip = PointStamped(point=Point(x=out.end_effector[0], y=out.end_effector[1],
+                                       z=out.end_effector[2]))
+        tip.header.stamp, tip.header.frame_id = stamp, 'world'
+        publish[interface.END_EFFECTOR.name].publish(tip)
+        energy = [out.kinetic_energy, out.spring_energy, out.gravity_energy,
+                  out.stored_energy, out.dissipated_power, out.actuator_power,
+                  out.actuator_work, out.dissipated_energy]
+        publish[interface.ENERGY.name].publish(_matrix(np.array([energy]), ('sample', 'value')))
+        for name, force, torque in zip(self.joint_names, out.reaction_forces.tolist(),
+                                       out.reaction_torques.tolist()):
+            wrench = WrenchStamped()
+            wrench.header.stamp, wrench.header.frame_id = stamp, name
+            (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
+            (wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z) = torque
+            publish[f'/{name}/reaction'].publish(wrench)
+        self.published += 1
+        self._last_publish = self.get_clock().now()
+
+
+def _matrix(rows, labels):
+    """Return a 2-D array as a Float64MultiArray with a row-major layout."""
+    n_rows, n_cols = rows.shape
+    layout = MultiArrayLayout(dim=[
+        MultiArrayDimension(label=labels[0], size=n_rows, stride=n_rows * n_cols),
+        MultiArrayDimension(label=labels[1], size=n_cols, stride=n_cols)])
+    return Float64MultiArray(layout=layout, data=rows.ravel().tolist())
+
+
+def main(args=None):
+    """Run the plant until the run is complete (or a signal), then exit."""
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = Plant()
+        while rclpy.ok() and not node.done:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        node.flush()
+        status = node.exit_code
+    except params.ParameterError as error:
+        print(f'plant: {error}', file=sys.stderr)
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

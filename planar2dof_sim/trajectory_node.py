@@ -1,0 +1,116 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``trajectory``: streams the cubic via-point setpoints and publishes the whole plan once.
+
+For every /clock step it publishes the setpoint (q, q̇, q̈ per joint) for that sim time,
+stamped with it; a step seen again (the plant re-sending) gets the same message again.
+"""
+
+import sys
+
+from builtin_interfaces.msg import Duration as DurationMsg
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from . import closed_loop, interface
+from .ros_params import NodeParameters
+
+#: Sampling interval of the latched plan [s].
+PLAN_SAMPLING = 0.01
+
+
+class Trajectory(Node):
+    """The joint-space planner as a ROS node."""
+
+    def __init__(self):
+        """Declare and check the parameters, plan, publish the plan, follow /clock."""
+        super().__init__('trajectory')
+        self.values = NodeParameters(self).values
+        self.plan = closed_loop.build_trajectory(self.values)
+        self.joint_names = interface.joint_names(self.plan.n_joints)
+        self.dt = self.values['control_period']
+        self.last_step = None
+        self.last_message = None
+        self.published = 0
+        self._setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
+                                                interface.SETPOINT.qos)
+        self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
+                                           interface.PLAN.qos)
+        self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,
+                                 interface.CLOCK.qos)
+        self._plan.publish(self._plan_message())
+        self.get_logger().info(f'trajectory: {self.plan.n_joints} joints, T = '
+                               f'{self.plan.duration:g} s, knots at '
+                               f'{self.plan.knot_times.tolist()} s')
+
+    def _point(self, t):
+        q, qd, qdd = self.plan.sample(t)
+        return JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(),
+                                    accelerations=qdd.tolist())
+
+    def _plan_message(self):
+        message = JointTrajectory(joint_names=self.joint_names)
+        for t in np.arange(0.0, self.plan.duration + 0.5 * PLAN_SAMPLING, PLAN_SAMPLING):
+            point = self._point(float(t))
+            nanoseconds = round(float(t) * 1e9)
+            point.time_from_start = DurationMsg(sec=nanoseconds // 1_000_000_000,
+                                                nanosec=nanoseconds % 1_000_000_000)
+            message.points.append(point)
+        return message
+
+    def _required_subscribers(self):
+        return len(self.joint_names) + (1 if self.values['wait_for_recorder'] else 0)
+
+    def _on_clock(self, msg):
+        if self._setpoints.get_subscription_count() < self._required_subscribers():
+            return  # the plant sends this step again once everybody listens
+        step = interface.stamp_step(msg.clock, self.dt)
+        if step != self.last_step:
+            message = JointTrajectory(joint_names=self.joint_names,
+                                      points=[self._point(step * self.dt)])
+            message.header.stamp = interface.step_stamp(step, self.dt)
+            self.last_step, self.last_message = step, message
+        self._setpoints.publish(self.last_message)
+        self.published += 1
+
+
+def main(args=None):
+    """Run the trajectory node until a signal."""
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = Trajectory()
+        rclpy.spin(node)
+    except ValueError as error:  # ParameterError, TrajectoryError, UnreachablePointError
+        print(f'trajectory: {error}', file=sys.stderr)
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            # The context may be gone after a signal: print rather than log.
+            print(f'trajectory: published {node.published} setpoints', file=sys.stderr)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())
