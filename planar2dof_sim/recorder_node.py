@@ -1,0 +1,284 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The recorder node: interface topics into a rosbag2 (Jazzy, MCAP) bag, untouched.
+
+Every topic it is given must be in the interface table (:func:`interface.all_topics`); it
+subscribes to each with the table's type and QoS in raw mode and appends the CDR bytes as
+they arrive, time stamped with the wall-clock receive time [ns since the Unix epoch]. The
+bag stores the table's QoS as the offered profile, so a replay reaches the same subscribers.
+
+Once every subscription exists it logs ``recorder ready: <bag path>``; it publishes nothing.
+On SIGINT or SIGTERM it takes what its subscriptions still hold, finishes the bag and exits
+with status 0. Bad parameters are one error line and exit status 2, before any bag exists.
+"""
+
+import functools
+import importlib.util
+import signal
+import sys
+import time
+
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from . import bag, interface
+from .params import ParameterError
+
+#: Exit status for invalid parameters (as argparse uses for bad command lines).
+EXIT_BAD_PARAMETER = 2
+
+#: Start of the info line logged once every subscription exists; the launcher waits for it.
+READY = 'recorder ready:'
+
+#: Accepted MCAP chunk sizes [bytes]: below 4 KiB chunk overhead dominates, above 1 GB a
+#: crash loses too much and readers must hold a whole chunk in memory.
+CHUNK_SIZE_RANGE = (4096, 1_000_000_000)
+
+#: Chunk compressions, with the Python module each one needs (None: built in).
+COMPRESSIONS = {'zstd': 'zstandard', 'lz4': 'lz4', 'none': None}
+
+#: Longest wait of the executor [s], so a shut-down context is noticed in that time at the
+#: latest (see :func:`spin`).
+SPIN_WAKE_PERIOD_S = 0.1
+
+
+def _descriptor(description, constraints):
+    # dynamic_typing, so that a value of the wrong type reaches _check and is refused in one
+    # line naming it, rather than by rclpy's exception at declaration.
+    return ParameterDescriptor(description=description, additional_constraints=constraints,
+                               read_only=True, dynamic_typing=True)
+
+
+def _is_int(value):
+    # bool is an int subclass, but `n_joints: true` is a configuration mistake.
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _refuse(name, value, right_type, constraint):
+    """Return the ParameterError for a refused value, worded as params.py words them."""
+    problem = 'out of range' if right_type else 'of the wrong type'
+    return ParameterError(f'{name} = {value!r} is {problem}: must be {constraint}')
+
+
+class Recorder(Node):
+    """
+    Record interface topics into one bag; see the module docstring.
+
+    Parameters (all read-only):
+
+    - ``bag_path`` (string, required): bag directory to create; it must not exist.
+    - ``topics`` (string array): topics to record, each in the interface table; default:
+      every topic of a run with ``n_joints`` joints.
+    - ``n_joints`` (int >= 1, default 2): number of joints, which decides the per-joint
+      topics (``/jointN/reaction``) the table holds.
+    - ``chunk_size`` (int, 4096 … 1e9 bytes, default 1048576): MCAP chunk size.
+    - ``compression`` ('zstd', 'lz4' or 'none', default 'zstd'): chunk compression.
+
+    :raises planar2dof_sim.params.ParameterError: a parameter is invalid or the bag exists;
+        the error has been logged and the node destroyed.
+    """
+
+    def __init__(self, **kwargs):
+        """Validate the parameters, create the bag and subscribe to every topic."""
+        super().__init__('recorder', **kwargs)
+        self._bag = None
+        self._closed = False
+        self._recorded = []  # (topic, subscription), in parameter order
+        try:
+            self._start()
+        except ParameterError as error:
+            self.get_logger().error(str(error))
+            self.destroy_node()
+            raise
+        self.get_logger().info(f'{READY} {self._bag.path}')
+
+    def _declare(self, name, default, description, constraints):
+        descriptor = _descriptor(description, constraints)
+        return self.declare_parameter(name, default, descriptor).value
+
+    def _start(self):
+        bag_path = self._declare('bag_path', '', 'bag directory to create (required)',
+                                 'a path that does not exist yet')
+        if not isinstance(bag_path, str) or not bag_path:
+            raise _refuse('bag_path', bag_path, isinstance(bag_path, str),
+                          'a directory path that does not exist yet (the parameter is '
+                          'required)')
+        n_joints = self._declare('n_joints', 2, 'number of joints (decides the per-joint '
+                                 'topics)', 'an integer >= 1')
+        if not _is_int(n_joints) or n_joints < 1:
+            raise _refuse('n_joints', n_joints, _is_int(n_joints), 'an integer >= 1')
+        table = {topic.name: topic for topic in interface.all_topics(n_joints)}
+        names = self._declare('topics', list(table), 'topics to record (default: all)',
+                              'names from the interface table: ' + ', '.join(table))
+        is_list = isinstance(names, list) and all(isinstance(name, str) for name in names)
+        if not is_list or not names:
+            raise _refuse('topics', names, is_list,
+                          'a non-empty list of topic names from: ' + ', '.join(table))
+        for name in names:
+            if name not in table:
+                raise ParameterError(f'topics: unknown topic {name!r}; known topics (with '
+                                     f'n_joints = {n_joints}): ' + ', '.join(table))
+            if names.count(name) > 1:
+                raise ParameterError(f'topics: {name!r} is listed {names.count(name)} times; '
+                                     'list each topic once')
+        low, high = CHUNK_SIZE_RANGE
+        chunk_size = self._declare('chunk_size', bag.DEFAULT_CHUNK_SIZE,
+                                   'MCAP chunk size [bytes]', f'an integer in {low} … {high}')
+        if not _is_int(chunk_size) or not low <= chunk_size <= high:
+            raise _refuse('chunk_size', chunk_size, _is_int(chunk_size),
+                          f'an integer in {low} … {high} [bytes]')
+        compression = self._declare('compression', 'zstd', 'MCAP chunk compression',
+                                    'one of ' + ', '.join(map(repr, COMPRESSIONS)))
+        if compression not in COMPRESSIONS:
+            raise _refuse('compression', compression, isinstance(compression, str),
+                          'one of ' + ', '.join(map(repr, COMPRESSIONS)))
+        module = COMPRESSIONS[compression]
+        if module is not None and importlib.util.find_spec(module) is None:
+            raise ParameterError(f'compression = {compression!r} needs the Python module '
+                                 f'{module!r}, which is not installed; use one of '
+                                 + ', '.join(map(repr, COMPRESSIONS)))
+
+        topics = [table[name] for name in names]
+        for topic in topics:
+            # Fails on a missing .msg file before the bag directory exists, not after.
+            bag.message_definition(topic.type_name)
+        try:
+            self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression)
+        except FileExistsError:
+            raise ParameterError(f'bag_path = {bag_path!r} already exists; refusing to '
+                                 'overwrite it: give a new directory') from None
+        for topic in topics:
+            self._bag.add_topic(topic.name, topic.type_name,
+                                bag.QosDescription.from_rclpy(topic.qos))
+            subscription = self.create_subscription(
+                topic.type, topic.name, functools.partial(self._write, topic.name),
+                topic.qos, raw=True)
+            self._recorded.append((topic, subscription))
+
+    @property
+    def bag_path(self):
+        """Return the bag directory (an absolute path)."""
+        return self._bag.path
+
+    def _write(self, topic, cdr_bytes):
+        now_ns = time.time_ns()
+        self._bag.write(topic, cdr_bytes, now_ns, now_ns)
+
+    def counts(self):
+        """Return {topic: messages written so far}, topics in parameter order."""
+        return {topic.name: self._bag.message_count(topic.name) for topic, _ in self._recorded}
+
+    def _drain(self):
+        """
+        Write what the subscriptions hold but the executor has not taken yet.
+
+        A signal stops the executor at once; messages DDS had already delivered (and
+        acknowledged) to this node would be lost with the node. At most a history depth of
+        them can wait per topic, which also bounds the loop against a publisher that keeps
+        sending. Their log time is the time they are taken here.
+        """
+        for topic, subscription in self._recorded:
+            try:
+                with subscription.handle:
+                    for _ in range(topic.qos.depth):
+                        taken = subscription.handle.take_message(subscription.msg_type, True)
+                        if taken is None:
+                            break
+                        self._write(topic.name, taken[0])
+            except RuntimeError as error:
+                # rclpy's InvalidHandle and RCLError: the bag is closed regardless, so what
+                # was recorded stays readable.
+                self.get_logger().warning(f'could not take pending messages of '
+                                          f'{topic.name}: {error}')
+
+    def close(self):
+        """
+        Finish the bag: take pending messages (see :meth:`_drain`), then close it.
+
+        Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log, so the
+        caller can log after destroying the node: see :func:`main`.
+
+        :returns: The summary line, ``recorded <total> messages: {topic: count, …} to <path>``.
+        """
+        if not self._closed:
+            self._closed = True
+            self._drain()
+            self._bag.close()
+        counts = self.counts()
+        listing = ', '.join(f'{name}: {count}' for name, count in counts.items())
+        return f'recorded {sum(counts.values())} messages: {{{listing}}} to {self._bag.path}'
+
+
+def spin(node):
+    """
+    Spin the node like rclpy.spin, but with no wait longer than SPIN_WAKE_PERIOD_S.
+
+    On a signal, rclpy's (Jazzy) signal thread first wakes the executors and then shuts the
+    contexts down. An executor woken in between finds the context still valid and starts a
+    new, unbounded wait that nothing ends: the process hangs (seen here under load, about
+    one signal in 20). A bounded wait sees the shut-down context and raises
+    ExternalShutdownException.
+    """
+    executor = rclpy.get_global_executor()
+    executor.add_node(node)
+    try:
+        while executor.context.ok():
+            executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD_S)
+    finally:
+        executor.remove_node(node)
+
+
+def main(args=None):
+    """
+    Run the recorder until SIGINT or SIGTERM; return the exit status.
+
+    :returns: 0 after a signal (bag finished), 2 for invalid parameters.
+    """
+    # Python's SIGINT handler would raise KeyboardInterrupt wherever the main thread is,
+    # possibly in the middle of a bag write. Without it SIGINT takes SIGTERM's path: rclpy's
+    # handler shuts the context down and spin() ends between callbacks.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = Recorder()
+        spin(node)
+    except ParameterError:
+        status = EXIT_BAD_PARAMETER  # already logged by Recorder
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RuntimeError:
+        # The executor checks the context, then builds a wait set on it; a signal between
+        # the two makes that an RCLError ('the given context is not valid') rather than
+        # ExternalShutdownException (ros2/ros2cli#854). Still a shutdown; anything else is not.
+        if node is None or node.context.ok():
+            raise
+    finally:
+        if node is not None:
+            summary = node.close()
+            node.destroy_node()
+            # Logged once the node and its /rosout publisher are gone: after a signal the
+            # context is shut down, and a /rosout publish would fail with an extra rcl error.
+            node.get_logger().info(summary)
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

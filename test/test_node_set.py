@@ -1,0 +1,184 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node set as separate processes over DDS (loopback only, own ROS_DOMAIN_IDs).
+
+Runs plant, trajectory, two PIDs and the recorder from the installed executables in
+lockstep, twice, and checks the bags against the offline closed loop and each other.
+"""
+
+import os
+from pathlib import Path
+import re
+import signal
+import subprocess
+import time
+
+import numpy as np
+from planar2dof_sim import closed_loop, interface, params
+from planar2dof_sim.bag import bag_message_counts, read_bag
+import pytest
+from rclpy.serialization import deserialize_message
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim'
+RUN_DURATION = 1.5
+
+
+def node_environment(domain_id):
+    """Return the environment of a test's processes: loopback discovery, own domain."""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+    env.setdefault('ROS_LOG_DIR', '/tmp/planar2dof_sim_test_logs')
+    return env
+
+
+def start(name, args, env, logs):
+    """Start one installed executable in its own process group; output to a log file."""
+    log = open(logs / f'{name}.log', 'w')
+    return subprocess.Popen([str(BIN / args[0])] + args[1:], env=env, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop(processes, timeout=10.0):
+    """SIGINT every process group still alive; SIGKILL what has not exited after a while."""
+    for process in processes.values():
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGINT)
+    codes = {}
+    for name, process in processes.items():
+        try:
+            codes[name] = process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            codes[name] = process.wait()
+    return codes
+
+
+def run_node_set(tmp_path, domain_id):
+    """Run the full node set once; return (bag path, exit codes, logs folder)."""
+    bag = tmp_path / 'bag'
+    logs = tmp_path / 'logs'
+    logs.mkdir()
+    env = node_environment(domain_id)
+    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true']
+    processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
+                                                f'bag_path:={bag}'], env, logs)}
+    try:
+        polls = 0
+        while 'recorder ready:' not in (logs / 'recorder.log').read_text():
+            assert processes['recorder'].poll() is None, (logs / 'recorder.log').read_text()
+            polls += 1
+            assert polls < 600, 'recorder did not get ready within 30 s'
+            time.sleep(0.05)  # polling the recorder's log for its ready line
+        processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
+                                        env, logs)
+        for j in (1, 2):
+            processes[f'pid{j}'] = start(f'pid{j}', [
+                'pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
+                f'joint_name:=joint{j}'] + common, env, logs)
+        processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
+        plant_code = processes['plant'].wait(timeout=600)
+    finally:
+        codes = stop(processes)
+    codes['plant'] = plant_code
+    return bag, codes, logs
+
+
+def joint_states(bag):
+    """Return {step: (position, velocity, effort)} of /joint_states in a bag."""
+    dt = params.load()['control_period']
+    states = {}
+    for topic, _type, _time, data in read_bag(bag):
+        if topic == interface.JOINT_STATES.name:
+            msg = deserialize_message(data, interface.JOINT_STATES.type)
+            states[interface.stamp_step(msg.header.stamp, dt)] = (
+                tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
+    return states
+
+
+@pytest.fixture(scope='module')
+def two_runs(tmp_path_factory):
+    """Run the node set twice in separate domains."""
+    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i) for i in range(2)]
+
+
+def test_every_node_exits_cleanly(two_runs):
+    """Prove the plant ends the run by itself and every node exits 0 on SIGINT."""
+    for _bag, codes, logs in two_runs:
+        assert all(code == 0 for code in codes.values()), (
+            codes, {f.name: f.read_text()[-2000:] for f in logs.iterdir()})
+
+
+def test_ros_loop_equals_offline_simulate(two_runs):
+    """Prove the ROS loop's joint angles equal the offline closed loop's at every step."""
+    record = closed_loop.run(params.load(overrides={'run_duration': RUN_DURATION}))
+    states = joint_states(two_runs[0][0])
+    assert sorted(states) == list(range(len(record.t)))
+    ros_q = np.array([states[k][0] for k in sorted(states)])
+    assert np.max(np.abs(ros_q - record.q)) <= 1e-9
+    ros_tau = np.array([states[k][2] for k in sorted(states)])
+    # effort on /joint_states at step k is what was applied over [t_(k-1), t_k)
+    assert np.max(np.abs(ros_tau[1:] - record.tau[:-1])) <= 1e-12
+
+
+def test_two_runs_are_bit_identical(two_runs):
+    """Prove lockstep is deterministic: both runs publish the same /joint_states bits."""
+    assert joint_states(two_runs[0][0]) == joint_states(two_runs[1][0])
+
+
+def test_bag_holds_every_published_message(two_runs):
+    """Prove the bag counts equal the counts the nodes report having published."""
+    bag, _codes, logs = two_runs[0]
+    counts = bag_message_counts(bag)
+    plant = int(re.search(r'published (\d+) messages per topic',
+                          (logs / 'plant.log').read_text()).group(1))
+    for topic in ('/clock', '/joint_states', '/link_poses', '/link_momenta',
+                  '/end_effector', '/energy', '/joint1/reaction', '/joint2/reaction'):
+        assert counts[topic] == plant, topic
+    pid_total = sum(int(re.search(r'published (\d+) commands',
+                                  (logs / f'pid{j}.log').read_text()).group(1)) for j in (1, 2))
+    assert counts['/effort_commands'] == pid_total
+    setpoints = int(re.search(r'published (\d+) setpoints',
+                              (logs / 'trajectory.log').read_text()).group(1))
+    assert counts['/setpoint'] == setpoints
+    assert counts['/planned_trajectory'] == 1 and counts['/run_complete'] == 1
+
+
+def test_rosbags_reads_the_bag(two_runs):
+    """Prove the independent rosbags reader decodes every message of the bag."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import get_typestore, Stores
+    bag = two_runs[0][0]
+    store = get_typestore(Stores.ROS2_JAZZY)
+    decoded = {}
+    with Reader(bag) as reader:
+        for connection, _time, data in reader.messages():
+            store.deserialize_cdr(data, connection.msgtype)
+            decoded[connection.topic] = decoded.get(connection.topic, 0) + 1
+    assert decoded == {topic: n for topic, n in bag_message_counts(bag).items() if n}
+
+
+def test_bad_parameter_exits_2_naming_it(tmp_path):
+    """Prove a node refuses a bad start-up value with the parameter's name and range."""
+    env = node_environment(165)
+    result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'pid.kp:=[-1.0, 0.6]'],
+                            env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert 'pid.kp[0] = -1.0 is out of range' in result.stderr + result.stdout
+    result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'joint_name:=joint7'],
+                            env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and 'joint_name' in result.stderr + result.stdout
+
