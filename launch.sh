@@ -53,6 +53,7 @@ exe() {  # ros2 run where a ROS install provides it, else the same installed exe
 declare -A pids=()
 start() {  # name, executable, args...: own process group, output to the run's log folder
   local name=$1; shift
+  : > "$logs/$name.log"  # exists before anyone tails it
   # shellcheck disable=SC2046
   setsid $(exe "$1") "${@:2}" > "$logs/$name.log" 2>&1 &
   pids[$name]=$!
