@@ -127,7 +127,7 @@ done
 if [ $record = 1 ]; then
   ln -sfn "$run_id" bags/latest
   grep -h 'recorded ' "$logs/recorder.log" | sed 's/^.*\] //' || true
-  run_summary "$bag" --params "$params_file" || status=1
+  $(exe run_summary) "$bag" --params "$params_file" || status=1
   echo "bag: $bag (bags/latest)"
 fi
 exit "$status"

@@ -67,13 +67,14 @@ def stop(processes, timeout=10.0):
     return codes
 
 
-def run_node_set(tmp_path, domain_id):
+def run_node_set(tmp_path, domain_id, extra=()):
     """Run the full node set once; return (bag path, exit codes, logs folder)."""
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
     logs.mkdir()
     env = node_environment(domain_id)
-    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true']
+    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true'] + list(
+        extra)
     processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
                                                 f'bag_path:={bag}'], env, logs)}
     try:
@@ -182,3 +183,67 @@ def test_bad_parameter_exits_2_naming_it(tmp_path):
                             env=env, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and 'joint_name' in result.stderr + result.stdout
 
+
+def test_realtime_mode_completes(tmp_path):
+    """Prove the realtime plant runs to run_duration on the wall clock and ends cleanly."""
+    bag, codes, logs = run_node_set(tmp_path, 166, ['-p', 'plant.mode:=realtime'])
+    assert all(code == 0 for code in codes.values()), (
+        codes, {f.name: f.read_text()[-2000:] for f in logs.iterdir()})
+    states = joint_states(bag)
+    assert max(states) == round(RUN_DURATION / 1e-3)
+    assert all(np.all(np.isfinite(s[0])) for s in states.values())
+
+
+def test_pid_gains_change_at_run_time_and_bad_ones_are_refused():
+    """Prove a running pid accepts valid gains and refuses bad ones, keeping the old ones."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    env = node_environment(167)
+    process = subprocess.Popen([str(BIN / 'pid'), '--ros-args', '-r', '__node:=pid_joint1'],
+                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
+    saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
+    os.environ.update(ROS_DOMAIN_ID='167', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    rclpy.init()
+    try:
+        node = rclpy.create_node('param_tester')
+        from rcl_interfaces.srv import GetParameters, SetParameters
+        setter = node.create_client(SetParameters, '/pid_joint1/set_parameters')
+        getter = node.create_client(GetParameters, '/pid_joint1/get_parameters')
+        assert setter.wait_for_service(timeout_sec=30.0) and getter.wait_for_service(10.0)
+
+        def call(client, request):
+            future = client.call_async(request)
+            rclpy.spin_until_future_complete(node, future, timeout_sec=10.0)
+            return future.result()
+
+        def set_kp(values):
+            request = SetParameters.Request(parameters=[
+                Parameter('pid.kp', Parameter.Type.DOUBLE_ARRAY, values).to_parameter_msg()])
+            return call(setter, request).results[0]
+
+        def kp():
+            reply = call(getter, GetParameters.Request(names=['pid.kp']))
+            return list(reply.values[0].double_array_value)
+
+        refused = set_kp([-1.0, 0.6])
+        assert not refused.successful and 'pid.kp[0] = -1.0 is out of range' in refused.reason
+        assert kp() == [3.0, 0.6]
+        assert set_kp([2.0, 0.6]).successful and kp() == [2.0, 0.6]
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+        os.killpg(process.pid, signal.SIGINT)
+        process.wait(10)
+        os.environ.update({k: v for k, v in saved.items() if v is not None})
+
+
+def test_topics_and_types_as_documented(two_runs):
+    """Prove the bag's topics and types are the documented interface table, no more."""
+    from mcap.reader import make_reader
+    bag = two_runs[0][0]
+    documented = {t.name: t.type_name for t in interface.all_topics(2)}
+    with open(next(bag.glob('*.mcap')), 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+    recorded = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert recorded == documented
