@@ -23,12 +23,11 @@ plant re-sending) gets the same command again, so a re-send never advances the i
 import sys
 
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from . import interface, params
+from .node_main import run
 from .pid import GAIN_FIELDS, PidController
 from .ros_params import NodeParameters
 
@@ -110,27 +109,14 @@ class JointPid(Node):
         self._commands.publish(self.last_command)
         self.published += 1
 
+    def farewell(self):
+        """Return the line printed at exit."""
+        return f'pid {self.joint}: published {self.published} commands'
+
 
 def main(args=None):
     """Run one joint's PID until a signal."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = JointPid()
-        rclpy.spin(node)
-    except params.ParameterError as error:
-        print(f'pid: {error}', file=sys.stderr)
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            # The context may be gone after a signal: print rather than log.
-            print(f'pid {node.joint}: published {node.published} commands', file=sys.stderr)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run('pid', JointPid, args=args)
 
 
 if __name__ == '__main__':

@@ -28,14 +28,14 @@ from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, 
 import numpy as np
 import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
-from . import closed_loop, interface, params
+from . import closed_loop, interface
 from .integrator import NonFiniteStateError
+from .node_main import run
 from .ros_params import NodeParameters
 
 #: Wall time without an answer after which the plant sends the current step again [s].
@@ -212,6 +212,10 @@ class Plant(Node):
         self.published += 1
         self._last_publish = self.get_clock().now()
 
+    def farewell(self):
+        """Return the line printed at exit (the plant logs its own end of run)."""
+        return ''
+
 
 def _matrix(rows, labels):
     """Return a 2-D array as a Float64MultiArray with a row-major layout."""
@@ -222,27 +226,17 @@ def _matrix(rows, labels):
     return Float64MultiArray(layout=layout, data=rows.ravel().tolist())
 
 
+def spin_until_done(node):
+    """Spin the plant until its run is complete; return its exit status."""
+    while rclpy.ok() and not node.done:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    node.flush()
+    return node.exit_code
+
+
 def main(args=None):
     """Run the plant until the run is complete (or a signal), then exit."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = Plant()
-        while rclpy.ok() and not node.done:
-            rclpy.spin_once(node, timeout_sec=0.1)
-        node.flush()
-        status = node.exit_code
-    except params.ParameterError as error:
-        print(f'plant: {error}', file=sys.stderr)
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run('plant', Plant, spin_until_done, args)
 
 
 if __name__ == '__main__':

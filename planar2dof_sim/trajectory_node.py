@@ -23,12 +23,11 @@ import sys
 
 from builtin_interfaces.msg import Duration as DurationMsg
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from . import closed_loop, interface
+from .node_main import run
 from .ros_params import NodeParameters
 
 #: Sampling interval of the latched plan [s].
@@ -89,27 +88,14 @@ class Trajectory(Node):
         self._setpoints.publish(self.last_message)
         self.published += 1
 
+    def farewell(self):
+        """Return the line printed at exit."""
+        return f'trajectory: published {self.published} setpoints'
+
 
 def main(args=None):
     """Run the trajectory node until a signal."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = Trajectory()
-        rclpy.spin(node)
-    except ValueError as error:  # ParameterError, TrajectoryError, UnreachablePointError
-        print(f'trajectory: {error}', file=sys.stderr)
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            # The context may be gone after a signal: print rather than log.
-            print(f'trajectory: published {node.published} setpoints', file=sys.stderr)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run('trajectory', Trajectory, args=args)
 
 
 if __name__ == '__main__':
