@@ -27,6 +27,7 @@ with status 0. Bad parameters are one error line and exit status 2, before any b
 
 import functools
 import importlib.util
+import os
 import signal
 import sys
 import time
@@ -58,8 +59,8 @@ SPIN_WAKE_PERIOD_S = 0.1
 
 
 def _descriptor(description, constraints):
-    # dynamic_typing, so that a value of the wrong type reaches _check and is refused in one
-    # line naming it, rather than by rclpy's exception at declaration.
+    # dynamic_typing, so that a value of the wrong type reaches Recorder's checks and is
+    # refused in one line naming it, rather than by a traceback from declare_parameter.
     return ParameterDescriptor(description=description, additional_constraints=constraints,
                                read_only=True, dynamic_typing=True)
 
@@ -101,8 +102,11 @@ class Recorder(Node):
         self._recorded = []  # (topic, subscription), in parameter order
         try:
             self._start()
-        except ParameterError as error:
-            self.get_logger().error(str(error))
+        except Exception as error:
+            if isinstance(error, ParameterError):
+                self.get_logger().error(str(error))
+            if self._bag is not None:
+                self._bag.close()  # an empty bag, but a readable one
             self.destroy_node()
             raise
         self.get_logger().info(f'{READY} {self._bag.path}')
@@ -159,9 +163,12 @@ class Recorder(Node):
             bag.message_definition(topic.type_name)
         try:
             self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression)
-        except FileExistsError:
-            raise ParameterError(f'bag_path = {bag_path!r} already exists; refusing to '
-                                 'overwrite it: give a new directory') from None
+        except OSError as error:
+            # FileExistsError also comes from a parent that is a file, not a directory.
+            if isinstance(error, FileExistsError) and os.path.lexists(bag_path):
+                raise ParameterError(f'bag_path = {bag_path!r} already exists; refusing to '
+                                     'overwrite it: give a new directory') from None
+            raise ParameterError(f'bag_path = {bag_path!r} cannot be created: {error}') from None
         for topic in topics:
             self._bag.add_topic(topic.name, topic.type_name,
                                 bag.QosDescription.from_rclpy(topic.qos))
@@ -230,8 +237,8 @@ def spin(node):
 
     On a signal, rclpy's (Jazzy) signal thread first wakes the executors and then shuts the
     contexts down. An executor woken in between finds the context still valid and starts a
-    new, unbounded wait that nothing ends: the process hangs (seen here under load, about
-    one signal in 20). A bounded wait sees the shut-down context and raises
+    new, unbounded wait that nothing ends: the process hangs (seen here under CPU load, a
+    few signals in a hundred). A bounded wait sees the shut-down context and raises
     ExternalShutdownException.
     """
     executor = rclpy.get_global_executor()

@@ -380,6 +380,7 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     pytest.param('new', ['n_joints:=two'], ['n_joints', "'two'", 'wrong type'],
                  id='n_joints-type'),
     pytest.param('existing', [], ['bag_path', 'already exists'], id='existing-bag_path'),
+    pytest.param('under-a-file', [], ['bag_path', 'cannot be created'], id='unusable-bag_path'),
 ])
 def test_bad_parameters_exit_2_with_one_error_line(bag_dir, parameters, expected, tmp_path,
                                                    start_recorder):
@@ -387,7 +388,8 @@ def test_bad_parameters_exit_2_with_one_error_line(bag_dir, parameters, expected
     A bad parameter: one error line naming it, its value and what is accepted; status 2.
 
     :param bag_dir: None to give no bag_path, 'new' for a path that does not exist,
-        'existing' for a directory holding a metadata.yaml.
+        'existing' for a directory holding a metadata.yaml, 'under-a-file' for a path whose
+        parent is a regular file.
 
     No bag directory is created, and an existing one is left as it was.
     """
@@ -395,6 +397,10 @@ def test_bad_parameters_exit_2_with_one_error_line(bag_dir, parameters, expected
     if bag_dir == 'existing':
         path.mkdir()
         (path / 'metadata.yaml').write_text('precious')
+        expected = expected + [str(path)]
+    elif bag_dir == 'under-a-file':
+        (tmp_path / 'file').write_text('')
+        path = tmp_path / 'file' / 'bag'
         expected = expected + [str(path)]
     if bag_dir is not None:
         parameters = [f'bag_path:={path}'] + parameters
@@ -410,7 +416,7 @@ def test_bad_parameters_exit_2_with_one_error_line(bag_dir, parameters, expected
         assert [p.name for p in path.iterdir()] == ['metadata.yaml']
         assert (path / 'metadata.yaml').read_text() == 'precious'
     else:
-        assert not path.exists()
+        assert not os.path.lexists(path)
 
 
 def test_close_writes_messages_never_taken(tmp_path, ros_domain):
