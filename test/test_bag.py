@@ -23,6 +23,7 @@ import os
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from bag_checks import assert_same_fields
 from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
@@ -215,22 +216,6 @@ def _write_bag(path, captured, **options):
     return path
 
 
-def _assert_same_fields(expected, actual, where='msg'):
-    """Compare an rclpy message field by field with a message decoded by another library."""
-    if hasattr(expected, 'get_fields_and_field_types'):
-        for field in expected.get_fields_and_field_types():
-            _assert_same_fields(getattr(expected, field), getattr(actual, field),
-                                f'{where}.{field}')
-    elif isinstance(expected, (str, bool, int, float)):
-        assert expected == actual, where
-    else:
-        # Sequences come as list, array.array, bytes or numpy arrays depending on the library.
-        expected, actual = list(expected), list(actual)
-        assert len(expected) == len(actual), where
-        for i, (item, other) in enumerate(zip(expected, actual)):
-            _assert_same_fields(item, other, f'{where}[{i}]')
-
-
 def _msg_file(type_name):
     package, _, name = type_name.split('/')
     path = os.path.join(get_package_share_directory(package), 'msg', name + '.msg')
@@ -360,7 +345,7 @@ def test_round_trip_with_rosbags(tmp_path, captured):
     for topic, sample in captured.items():
         assert len(seen[topic]) == MESSAGES_PER_TOPIC, topic
         for expected, actual in zip(sample['messages'], seen[topic]):
-            _assert_same_fields(expected, actual, topic)
+            assert_same_fields(expected, actual, topic)
     info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert {t['topic_metadata']['name']: t['message_count']
             for t in info['topics_with_message_count']} == bag.bag_message_counts(path)
@@ -386,7 +371,7 @@ def test_round_trip_with_mcap_ros2(tmp_path, captured):
     for topic, sample in captured.items():
         assert len(decoded[topic]) == MESSAGES_PER_TOPIC, topic
         for expected, actual in zip(sample['messages'], decoded[topic]):
-            _assert_same_fields(expected, actual, topic)
+            assert_same_fields(expected, actual, topic)
 
 
 def test_round_trip_with_read_bag(tmp_path, captured):

@@ -26,6 +26,7 @@ import signal
 import subprocess
 import time
 
+from bag_checks import read_with_rosbags
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 from planar2dof_sim.bag import bag_message_counts, read_bag
@@ -160,15 +161,9 @@ def test_bag_holds_every_published_message(two_runs):
 
 def test_rosbags_reads_the_bag(two_runs):
     """Prove the independent rosbags reader decodes every message of the bag."""
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import get_typestore, Stores
     bag = two_runs[0][0]
-    store = get_typestore(Stores.ROS2_JAZZY)
-    decoded = {}
-    with Reader(bag) as reader:
-        for connection, _time, data in reader.messages():
-            store.deserialize_cdr(data, connection.msgtype)
-            decoded[connection.topic] = decoded.get(connection.topic, 0) + 1
+    messages, _times, _connections = read_with_rosbags(bag)
+    decoded = {topic: len(items) for topic, items in messages.items()}
     assert decoded == {topic: n for topic, n in bag_message_counts(bag).items() if n}
 
 

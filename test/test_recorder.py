@@ -28,6 +28,8 @@ import subprocess
 import threading
 import time
 
+from bag_checks import assert_same_fields
+from bag_checks import read_with_rosbags
 from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
 from mcap.reader import make_reader
@@ -42,9 +44,6 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosbags.interfaces import QosDurability
 from rosbags.interfaces import QosReliability
-from rosbags.rosbag2 import Reader
-from rosbags.typesys import get_typestore
-from rosbags.typesys import Stores
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
@@ -88,22 +87,6 @@ def _plan():
               for k in range(50)]
     return JointTrajectory(header=Header(frame_id='plan'), joint_names=['joint1', 'joint2'],
                            points=points)
-
-
-def _assert_same_fields(expected, actual, where='msg'):
-    """Compare an rclpy message field by field with one another library decoded."""
-    if hasattr(expected, 'get_fields_and_field_types'):
-        for field in expected.get_fields_and_field_types():
-            _assert_same_fields(getattr(expected, field), getattr(actual, field),
-                                f'{where}.{field}')
-    elif isinstance(expected, (str, bool, int, float)):
-        assert expected == actual, where
-    else:
-        # Sequences are lists, array.array or numpy arrays depending on the library.
-        expected, actual = list(expected), list(actual)
-        assert len(expected) == len(actual), where
-        for i, (item, other) in enumerate(zip(expected, actual)):
-            _assert_same_fields(item, other, f'{where}[{i}]')
 
 
 class RecorderProcess:
@@ -264,20 +247,6 @@ def ros_domain(monkeypatch, tmp_path):
         domain.close()
 
 
-def _read_with_rosbags(path):
-    """Return ({topic: [message]}, {topic: [log time ns]}, {topic: Connection})."""
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    messages, times, connections = {}, {}, {}
-    with Reader(path) as reader:
-        for connection in reader.connections:
-            connections[connection.topic] = connection
-        for connection, time_ns, raw in reader.messages():
-            messages.setdefault(connection.topic, []).append(
-                typestore.deserialize_cdr(raw, connection.msgtype))
-            times.setdefault(connection.topic, []).append(time_ns)
-    return messages, times, connections
-
-
 def _read_with_mcap_ros2(path):
     """Return {topic: [decoded message]}, checking publish time = log time on the way."""
     decoded = {}
@@ -345,7 +314,7 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     assert 'Traceback' not in recorder.output and 'ERROR' not in recorder.output
     assert bag.bag_message_counts(path) == expected_counts
 
-    messages, times, connections = _read_with_rosbags(path)
+    messages, times, connections = read_with_rosbags(path)
     assert {topic: c.msgcount for topic, c in connections.items()} == expected_counts
     assert {topic: c.msgtype for topic, c in connections.items()} == {
         topic.name: topic.type_name for topic in interface.all_topics(2) if topic.name in TOPICS}
@@ -355,7 +324,7 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     for topic, expected in published.items():
         assert len(messages[topic]) == len(expected), topic
         for i, (sent, stored) in enumerate(zip(expected, messages[topic])):
-            _assert_same_fields(sent, stored, f'{topic}[{i}]')
+            assert_same_fields(sent, stored, f'{topic}[{i}]')
         # Wall-clock receive times [ns], in order of arrival.
         assert start_ns <= times[topic][0] and times[topic][-1] <= end_ns, topic
         assert times[topic] == sorted(times[topic]), topic
@@ -364,7 +333,7 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     for topic, expected in published.items():
         assert len(decoded[topic]) == len(expected), topic
         for i, (sent, stored) in enumerate(zip(expected, decoded[topic])):
-            _assert_same_fields(sent, stored, f'{topic}[{i}]')
+            assert_same_fields(sent, stored, f'{topic}[{i}]')
 
 
 @pytest.mark.parametrize('bag_dir, parameters, expected', [
@@ -450,7 +419,7 @@ def test_close_writes_messages_never_taken(tmp_path, ros_domain):
     assert summary == (f'recorded {MESSAGES_PER_TOPIC} messages: '
                        f'{{/joint_states: {MESSAGES_PER_TOPIC}}} to {path}')
     assert recorder.counts() == {'/joint_states': MESSAGES_PER_TOPIC}
-    messages, _, _ = _read_with_rosbags(path)
+    messages, _, _ = read_with_rosbags(path)
     assert len(messages['/joint_states']) == MESSAGES_PER_TOPIC
     for i, (message, stored) in enumerate(zip(sent, messages['/joint_states'])):
-        _assert_same_fields(message, stored, f'/joint_states[{i}]')
+        assert_same_fields(message, stored, f'/joint_states[{i}]')
