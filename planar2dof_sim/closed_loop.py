@@ -98,8 +98,7 @@ class RunRecord:
 
     def tracking_error(self):
         """Return (max |e|, RMS e) per joint [rad], e = q_des − q over the run."""
-        error = self.q_des - self.q
-        return np.max(np.abs(error), axis=0), np.sqrt(np.mean(error ** 2, axis=0))
+        return tracking_errors(self.q_des, self.q)
 
     def energy_residual(self):
         """
@@ -173,3 +172,32 @@ def degrees_minutes(angle):
     total = round(abs(math.degrees(angle)) * 60.0)
     sign = '-' if angle < 0 and total else ''
     return f'{sign}{total // 60}°{total % 60}′'
+
+
+def tracking_errors(q_des, q):
+    """
+    Return (max |e|, RMS e) per joint [rad] of e = q_des − q.
+
+    :param q_des: setpoint angles, one row per instant [rad]
+    :param q: measured angles at the same instants [rad]
+    """
+    error = np.asarray(q_des) - np.asarray(q)
+    return np.max(np.abs(error), axis=0), np.sqrt(np.mean(error ** 2, axis=0))
+
+
+def table3_lines(title, start, final, achieved):
+    """
+    Return Table 3 as text: initial, set and achieved angle per joint, the paper's beside.
+
+    :param title: first line
+    :param start: initial angles [rad]; :param final: set angles [rad]
+    :param achieved: final measured angles [rad]
+    """
+    paper = PAPER_ACHIEVED_DEG if len(achieved) == 2 else ()
+    lines = [title, f'{"joint":<7}{"initial":>10}{"set":>10}{"achieved":>11}{"paper":>10}']
+    for j, angle in enumerate(achieved):
+        reference = degrees_minutes(math.radians(paper[j])) if j < len(paper) else '-'
+        lines.append(f'θ{j + 1:<6}{degrees_minutes(start[j]):>10}'
+                     f'{degrees_minutes(final[j]):>10}{degrees_minutes(angle):>11}'
+                     f'{reference:>10}')
+    return lines

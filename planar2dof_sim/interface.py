@@ -37,10 +37,11 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL,
                          history=HistoryPolicy.KEEP_LAST)
 
-#: Labels of the /energy array, in order, with units.
-ENERGY_LABELS = ('kinetic_energy [J]', 'spring_energy [J]', 'gravity_energy [J]',
-                 'stored_energy [J]', 'dissipated_power [W]', 'actuator_power [W]',
-                 'actuator_work [J]', 'dissipated_energy [J]')
+#: Entries of the /energy array, in order: ChainOutputs attributes and their units.
+ENERGY_UNITS = {'kinetic_energy': 'J', 'spring_energy': 'J', 'gravity_energy': 'J',
+                'stored_energy': 'J', 'dissipated_power': 'W', 'actuator_power': 'W',
+                'actuator_work': 'J', 'dissipated_energy': 'J'}
+ENERGY_FIELDS = tuple(ENERGY_UNITS)
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,8 @@ LINK_MOMENTA = Topic('/link_momenta', Float64MultiArray, STREAM_QOS, 'plant', PE
 END_EFFECTOR = Topic('/end_effector', PointStamped, STREAM_QOS, 'plant', PER_STEP,
                      'tip of the last link, frame world [m]')
 ENERGY = Topic('/energy', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
-               'energy balance: ' + ', '.join(ENERGY_LABELS))
+               'energy balance: ' + ', '.join(f'{name} [{unit}]'
+                                              for name, unit in ENERGY_UNITS.items()))
 RUN_COMPLETE = Topic('/run_complete', Bool, LATCHED_QOS, 'plant', 'once, latched',
                      'true when run_duration is reached')
 DIAGNOSTICS = Topic('/diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
@@ -117,12 +119,53 @@ def all_topics(n_joints):
             RUN_COMPLETE, DIAGNOSTICS]
 
 
+def split_nanoseconds(nanoseconds):
+    """Return (sec, nanosec) of a non-negative time in ns, as Time and Duration hold it."""
+    return nanoseconds // 1_000_000_000, nanoseconds % 1_000_000_000
+
+
 def step_stamp(step, control_period):
     """Return the sim-time stamp of control step ``step`` (t = step · control_period)."""
-    nanoseconds = round(step * control_period * 1e9)
-    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+    sec, nanosec = split_nanoseconds(round(step * control_period * 1e9))
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def stamp_step(stamp, control_period):
     """Return the control step a stamp belongs to (inverse of :func:`step_stamp`)."""
     return round((stamp.sec * 1_000_000_000 + stamp.nanosec) / (control_period * 1e9))
+
+
+class StepReply:
+    """
+    The answering side of lockstep: one new message per control step, repeats re-sent.
+
+    The plant sends a step again when an answer is late, so a step seen again gets the
+    same message again and never recomputes it (a PID would integrate twice). Nothing is
+    sent until the publisher has its required subscribers: the plant's re-send brings the
+    step back once they have matched.
+
+    :param publisher: rclpy publisher of the answers
+    :param required_subscribers: subscriber count to wait for before answering
+    """
+
+    def __init__(self, publisher, required_subscribers):
+        self.publisher = publisher
+        self.required_subscribers = required_subscribers
+        self.last_step = -1
+        self.published = 0
+        self._message = None
+
+    def answer(self, step, make_message):
+        """
+        Publish the message of ``step``, made by ``make_message(step)`` the first time.
+
+        :return: whether a message was published
+        """
+        if self.publisher.get_subscription_count() < self.required_subscribers:
+            return False
+        if step != self.last_step:
+            self._message = make_message(step)
+            self.last_step = step
+        self.publisher.publish(self._message)
+        self.published += 1
+        return True

@@ -54,12 +54,11 @@ class JointPid(Node):
         self.controller = PidController(params.pid_gains(values, self.index), self.dt)
         self.states = {}
         self.setpoints = {}
-        self.last_step = -1
-        self.last_command = None
-        self.published = 0
-        self._commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
-                                               interface.EFFORT_COMMANDS.name,
-                                               interface.EFFORT_COMMANDS.qos)
+        commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
+                                         interface.EFFORT_COMMANDS.name,
+                                         interface.EFFORT_COMMANDS.qos)
+        # The plant, and the recorder when there is one, must hear every command.
+        self.reply = interface.StepReply(commands, 1 + int(values['wait_for_recorder']))
         self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
                                  self._on_state, interface.JOINT_STATES.qos)
         self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,
@@ -90,28 +89,24 @@ class JointPid(Node):
         self.setpoints[step] = (point.positions[i], point.velocities[i])
         self._answer(step)
 
-    def _required_subscribers(self):
-        return 1 + (1 if self.parameters.values['wait_for_recorder'] else 0)
-
     def _answer(self, step):
-        if step not in self.states or step not in self.setpoints or step < self.last_step:
+        if (step not in self.states or step not in self.setpoints
+                or step < self.reply.last_step):
             return
-        if self._commands.get_subscription_count() < self._required_subscribers():
-            return  # the plant sends this step again once everybody listens
-        if step != self.last_step:
-            (q, qd), (q_des, qd_des) = self.states[step], self.setpoints[step]
-            command = JointState(name=[self.joint],
-                                 effort=[self.controller.update(q_des, qd_des, q, qd)])
-            command.header.stamp = interface.step_stamp(step, self.dt)
-            self.last_step, self.last_command = step, command
+        if self.reply.answer(step, self._command):
             self.states = {k: v for k, v in self.states.items() if k > step}
             self.setpoints = {k: v for k, v in self.setpoints.items() if k > step}
-        self._commands.publish(self.last_command)
-        self.published += 1
+
+    def _command(self, step):
+        (q, qd), (q_des, qd_des) = self.states[step], self.setpoints[step]
+        command = JointState(name=[self.joint],
+                             effort=[self.controller.update(q_des, qd_des, q, qd)])
+        command.header.stamp = interface.step_stamp(step, self.dt)
+        return command
 
     def farewell(self):
         """Return the line printed at exit."""
-        return f'pid {self.joint}: published {self.published} commands'
+        return f'pid {self.joint}: published {self.reply.published} commands'
 
 
 def main(args=None):

@@ -128,9 +128,9 @@ class Plant(Node):
     def _advance(self):
         if self.done:
             return
-        self.applied = [self.commands.get(name, self.applied[i]) if
-                        self.values['plant.mode'] == 'realtime' else self.commands[name]
-                        for i, name in enumerate(self.joint_names)]
+        # Lockstep holds every joint's command here; realtime keeps the latest of each
+        # (zero-order hold) and applies nothing to a joint that never sent one.
+        self.applied = [self.commands.get(name, 0.0) for name in self.joint_names]
         if self.values['plant.mode'] == 'lockstep':
             self.commands = {}
         try:
@@ -198,9 +198,7 @@ class Plant(Node):
                                        z=out.end_effector[2]))
         tip.header.stamp, tip.header.frame_id = stamp, 'world'
         publish[interface.END_EFFECTOR.name].publish(tip)
-        energy = [out.kinetic_energy, out.spring_energy, out.gravity_energy,
-                  out.stored_energy, out.dissipated_power, out.actuator_power,
-                  out.actuator_work, out.dissipated_energy]
+        energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
         publish[interface.ENERGY.name].publish(_matrix(np.array([energy]), ('sample', 'value')))
         for name, force, torque in zip(self.joint_names, out.reaction_forces.tolist(),
                                        out.reaction_torques.tolist()):

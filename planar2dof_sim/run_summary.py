@@ -25,9 +25,9 @@ import sys
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from . import interface
+from . import interface, params
 from .bag import read_bag
-from .closed_loop import degrees_minutes, PAPER_ACHIEVED_DEG
+from .closed_loop import table3_lines, tracking_errors
 
 
 def load_run(path):
@@ -61,21 +61,13 @@ def load_run(path):
 
 def summary_lines(run, start, final):
     """Return Table 3 and the error lines of a loaded run."""
-    q_end = run['q'][-1]
-    lines = ['Table 3 (this run, from the bag): initial, set and achieved angles',
-             f'{"joint":<7}{"initial":>10}{"set":>10}{"achieved":>11}{"paper":>10}']
-    for j in range(len(q_end)):
-        paper = (degrees_minutes(math.radians(PAPER_ACHIEVED_DEG[j]))
-                 if len(q_end) == 2 else '-')
-        lines.append(f'θ{j + 1:<6}{degrees_minutes(start[j]):>10}'
-                     f'{degrees_minutes(final[j]):>10}{degrees_minutes(q_end[j]):>11}'
-                     f'{paper:>10}')
+    lines = table3_lines('Table 3 (this run, from the bag): initial, set and achieved angles',
+                         start, final, run['q'][-1])
     if len(run['t_matched']):
-        error = run['q_des'] - run['q_matched']
-        for j in range(error.shape[1]):
-            lines.append(f'tracking error joint{j + 1}: max '
-                         f'{math.degrees(np.max(np.abs(error[:, j]))):.4f}°, RMS '
-                         f'{math.degrees(np.sqrt(np.mean(error[:, j] ** 2))):.4f}°')
+        peak, rms = tracking_errors(run['q_des'], run['q_matched'])
+        for j in range(len(peak)):
+            lines.append(f'tracking error joint{j + 1}: max {math.degrees(peak[j]):.4f}°, '
+                         f'RMS {math.degrees(rms[j]):.4f}°')
     simulated = run['t'][-1] - run['t'][0]
     wall = run['wall'][1] - run['wall'][0]
     if wall > 0:
@@ -90,7 +82,6 @@ def main(argv=None):
     parser.add_argument('bag', help='bag directory (rosbag2 layout)')
     parser.add_argument('--params', help='parameter file of the run (for the set angles)')
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    from . import params
     try:
         values = params.load(args.params)
         run = load_run(args.bag)

@@ -40,26 +40,13 @@ def parse_arguments(argv):
     return parser.parse_args(argv)
 
 
-def table3(record, values):
-    """Return the lines of Table 3 (initial, set, achieved angle per joint)."""
-    lines = ['Table 3: initial and final joint angles',
-             f'{"joint":<7}{"initial":>10}{"set":>10}{"achieved":>11}{"paper":>10}']
-    paper = closed_loop.PAPER_ACHIEVED_DEG if record.q.shape[1] == 2 else ()
-    for j in range(record.q.shape[1]):
-        reference = (closed_loop.degrees_minutes(np.radians(paper[j]))
-                     if j < len(paper) else '-')
-        lines.append(f'θ{j + 1:<6}'
-                     f'{closed_loop.degrees_minutes(values["trajectory.start"][j]):>10}'
-                     f'{closed_loop.degrees_minutes(values["trajectory.final"][j]):>10}'
-                     f'{closed_loop.degrees_minutes(record.q[-1, j]):>11}{reference:>10}')
-    return lines
-
-
 def summary(record, values, wall_time):
     """Return the printed summary: Table 3, tracking errors, energy balance, timing."""
     peak, rms = record.tracking_error()
     simulated = record.t[-1]
-    lines = table3(record, values)
+    lines = closed_loop.table3_lines('Table 3: initial and final joint angles',
+                                     values['trajectory.start'], values['trajectory.final'],
+                                     record.q[-1])
     lines.append('tracking error e = q_des − q:')
     for j in range(len(peak)):
         lines.append(f'  joint{j + 1}: max {np.degrees(peak[j]):.4f}° '

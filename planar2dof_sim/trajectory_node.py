@@ -44,11 +44,11 @@ class Trajectory(Node):
         self.plan = closed_loop.build_trajectory(self.values)
         self.joint_names = interface.joint_names(self.plan.n_joints)
         self.dt = self.values['control_period']
-        self.last_step = None
-        self.last_message = None
-        self.published = 0
-        self._setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
-                                                interface.SETPOINT.qos)
+        setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
+                                          interface.SETPOINT.qos)
+        # Every PID, and the recorder when there is one, must hear every setpoint.
+        self.reply = interface.StepReply(setpoints, self.plan.n_joints
+                                         + int(self.values['wait_for_recorder']))
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,
@@ -67,30 +67,23 @@ class Trajectory(Node):
         message = JointTrajectory(joint_names=self.joint_names)
         for t in np.arange(0.0, self.plan.duration + 0.5 * PLAN_SAMPLING, PLAN_SAMPLING):
             point = self._point(float(t))
-            nanoseconds = round(float(t) * 1e9)
-            point.time_from_start = DurationMsg(sec=nanoseconds // 1_000_000_000,
-                                                nanosec=nanoseconds % 1_000_000_000)
+            sec, nanosec = interface.split_nanoseconds(round(float(t) * 1e9))
+            point.time_from_start = DurationMsg(sec=sec, nanosec=nanosec)
             message.points.append(point)
         return message
 
-    def _required_subscribers(self):
-        return len(self.joint_names) + (1 if self.values['wait_for_recorder'] else 0)
-
     def _on_clock(self, msg):
-        if self._setpoints.get_subscription_count() < self._required_subscribers():
-            return  # the plant sends this step again once everybody listens
-        step = interface.stamp_step(msg.clock, self.dt)
-        if step != self.last_step:
-            message = JointTrajectory(joint_names=self.joint_names,
-                                      points=[self._point(step * self.dt)])
-            message.header.stamp = interface.step_stamp(step, self.dt)
-            self.last_step, self.last_message = step, message
-        self._setpoints.publish(self.last_message)
-        self.published += 1
+        self.reply.answer(interface.stamp_step(msg.clock, self.dt), self._setpoint)
+
+    def _setpoint(self, step):
+        message = JointTrajectory(joint_names=self.joint_names,
+                                  points=[self._point(step * self.dt)])
+        message.header.stamp = interface.step_stamp(step, self.dt)
+        return message
 
     def farewell(self):
         """Return the line printed at exit."""
-        return f'trajectory: published {self.published} setpoints'
+        return f'trajectory: published {self.reply.published} setpoints'
 
 
 def main(args=None):
