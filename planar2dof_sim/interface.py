@@ -26,8 +26,9 @@ from geometry_msgs.msg import PointStamped, PoseArray, WrenchStamped
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
 
 #: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends.
 STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
@@ -95,8 +96,13 @@ END_EFFECTOR = Topic('/end_effector', PointStamped, STREAM_QOS, 'plant', PER_STE
 ENERGY = Topic('/energy', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
                'energy balance: ' + ', '.join(f'{name} [{unit}]'
                                               for name, unit in ENERGY_UNITS.items()))
+MARKERS = Topic('/visualization_markers', MarkerArray, STREAM_QOS, 'plant',
+                'every plant.marker_period of sim time (50 Hz by default)',
+                'links as cylinders, joints as spheres, end-effector trail; frame world [m]')
 RUN_COMPLETE = Topic('/run_complete', Bool, LATCHED_QOS, 'plant', 'once, latched',
                      'true when run_duration is reached')
+RUN_PARAMETERS = Topic('/run_parameters', String, LATCHED_QOS, 'plant', 'once, latched',
+                       'every parameter of the run as a ROS parameter file (YAML)')
 DIAGNOSTICS = Topic('/diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
                     'warnings and errors (rejected commands, timeouts, failures)')
 
@@ -115,8 +121,8 @@ def joint_names(n_joints):
 def all_topics(n_joints):
     """Return every topic of a run with ``n_joints`` joints, in README order."""
     return [CLOCK, JOINT_STATES, EFFORT_COMMANDS, SETPOINT, PLAN, LINK_POSES, LINK_MOMENTA,
-            END_EFFECTOR, ENERGY] + [reaction_topic(j) for j in joint_names(n_joints)] + [
-            RUN_COMPLETE, DIAGNOSTICS]
+            END_EFFECTOR, ENERGY, MARKERS] + [reaction_topic(j) for j in joint_names(n_joints)] + [
+            RUN_COMPLETE, RUN_PARAMETERS, DIAGNOSTICS]
 
 
 def split_nanoseconds(nanoseconds):

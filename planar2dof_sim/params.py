@@ -187,6 +187,9 @@ SCHEMA = {spec.name: spec for spec in (
               choices=('lockstep', 'realtime')),
     ParamSpec('plant.exit_when_done', True, '',
               'plant exits (status 0) after publishing /run_complete', choices=(True, False)),
+    ParamSpec('plant.marker_period', 0.02, 's',
+              'sim-time interval of the /visualization_markers array (rounded to whole '
+              'control periods)', minimum=0.0, minimum_inclusive=False),
     ParamSpec('wait_for_recorder', False, '',
               'publishers wait for one more subscriber (the recorder) before the run starts',
               choices=(True, False)),

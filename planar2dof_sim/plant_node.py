@@ -31,10 +31,11 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, String
 
-from . import closed_loop, interface
+from . import closed_loop, interface, params
 from .integrator import NonFiniteStateError
+from .markers import ArmMarkers
 from .node_main import run
 from .ros_params import NodeParameters
 
@@ -57,6 +58,10 @@ class Plant(Node):
         self.applied = [0.0] * self.chain.n_links
         self.commands = {}
         self.done = False
+        self.markers = ArmMarkers(self.chain)
+        self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
+        self.marker_step = None
+        self.marker_arrays = 0
         self.exit_code = 0
         self.started = False
         self.published = 0
@@ -77,7 +82,8 @@ class Plant(Node):
     def _own_topics(self):
         return [interface.CLOCK, interface.JOINT_STATES, interface.LINK_POSES,
                 interface.LINK_MOMENTA, interface.END_EFFECTOR, interface.ENERGY,
-                interface.RUN_COMPLETE, interface.DIAGNOSTICS] + [
+                interface.MARKERS,
+                interface.RUN_COMPLETE, interface.RUN_PARAMETERS, interface.DIAGNOSTICS] + [
             interface.reaction_topic(name) for name in self.joint_names]
 
     def _required_subscribers(self, topic_name):
@@ -86,8 +92,9 @@ class Plant(Node):
             return len(self.joint_names) + recorder
         if topic_name == interface.CLOCK.name:
             return 1 + recorder
-        if topic_name in (interface.RUN_COMPLETE.name, interface.DIAGNOSTICS.name):
-            return 0
+        if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
+                          interface.DIAGNOSTICS.name):
+            return 0  # latched, or nothing a run waits for
         return recorder
 
     def _try_start(self):
@@ -104,6 +111,8 @@ class Plant(Node):
         self.started = True
         self._start_time = self.get_clock().now()
         self.get_logger().info('plant: node set matched, run starts')
+        self._topic_publishers[interface.RUN_PARAMETERS.name].publish(
+            String(data=params.ros_parameter_file(self.values)))
         self._publish_state()
         if lockstep:
             self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
@@ -169,7 +178,7 @@ class Plant(Node):
                            zip(self.joint_names, self._last_outputs.joint_angles))
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
-                               'messages per topic')
+                               f'messages per topic, {self.marker_arrays} marker arrays')
 
     def flush(self, timeout=2.0):
         """Wait until every subscriber acknowledged what was published (reliable QoS) [s]."""
@@ -207,6 +216,12 @@ class Plant(Node):
             (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
             (wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z) = torque
             publish[f'/{name}/reaction'].publish(wrench)
+        new_marker_step = self.step != self.marker_step and (
+            self.step % self.marker_every == 0 or self.step >= self.n_steps)
+        if new_marker_step:  # a re-sent step would put its point in the trail twice
+            publish[interface.MARKERS.name].publish(self.markers.build(out, stamp))
+            self.marker_step = self.step
+            self.marker_arrays += 1
         self.published += 1
         self._last_publish = self.get_clock().now()
 

@@ -20,101 +20,15 @@ lockstep, twice, and checks the bags against the offline closed loop and each ot
 """
 
 import os
-from pathlib import Path
 import re
 import signal
 import subprocess
-import time
 
 from bag_checks import read_with_rosbags
+from node_set_runner import BIN, joint_states, node_environment, RUN_DURATION, run_node_set
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
-from planar2dof_sim.bag import bag_message_counts, read_bag
-import pytest
-from rclpy.serialization import deserialize_message
-
-ROOT = Path(__file__).resolve().parents[1]
-BIN = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim'
-RUN_DURATION = 1.5
-
-
-def node_environment(domain_id):
-    """Return the environment of a test's processes: loopback discovery, own domain."""
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
-    env.setdefault('ROS_LOG_DIR', '/tmp/planar2dof_sim_test_logs')
-    return env
-
-
-def start(name, args, env, logs):
-    """Start one installed executable in its own process group; output to a log file."""
-    log = open(logs / f'{name}.log', 'w')
-    return subprocess.Popen([str(BIN / args[0])] + args[1:], env=env, stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True)
-
-
-def stop(processes, timeout=10.0):
-    """SIGINT every process group still alive; SIGKILL what has not exited after a while."""
-    for process in processes.values():
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGINT)
-    codes = {}
-    for name, process in processes.items():
-        try:
-            codes[name] = process.wait(timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            codes[name] = process.wait()
-    return codes
-
-
-def run_node_set(tmp_path, domain_id, extra=()):
-    """Run the full node set once; return (bag path, exit codes, logs folder)."""
-    bag = tmp_path / 'bag'
-    logs = tmp_path / 'logs'
-    logs.mkdir()
-    env = node_environment(domain_id)
-    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true'] + list(
-        extra)
-    processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
-                                                f'bag_path:={bag}'], env, logs)}
-    try:
-        polls = 0
-        while 'recorder ready:' not in (logs / 'recorder.log').read_text():
-            assert processes['recorder'].poll() is None, (logs / 'recorder.log').read_text()
-            polls += 1
-            assert polls < 600, 'recorder did not get ready within 30 s'
-            time.sleep(0.05)  # polling the recorder's log for its ready line
-        processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
-                                        env, logs)
-        for j in (1, 2):
-            processes[f'pid{j}'] = start(f'pid{j}', [
-                'pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
-                f'joint_name:=joint{j}'] + common, env, logs)
-        processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
-        plant_code = processes['plant'].wait(timeout=600)
-    finally:
-        codes = stop(processes)
-    codes['plant'] = plant_code
-    return bag, codes, logs
-
-
-def joint_states(bag):
-    """Return {step: (position, velocity, effort)} of /joint_states in a bag."""
-    dt = params.load()['control_period']
-    states = {}
-    for topic, _type, _time, data in read_bag(bag):
-        if topic == interface.JOINT_STATES.name:
-            msg = deserialize_message(data, interface.JOINT_STATES.type)
-            states[interface.stamp_step(msg.header.stamp, dt)] = (
-                tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
-    return states
-
-
-@pytest.fixture(scope='module')
-def two_runs(tmp_path_factory):
-    """Run the node set twice in separate domains."""
-    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i) for i in range(2)]
+from planar2dof_sim.bag import bag_message_counts
 
 
 def test_every_node_exits_cleanly(two_runs):
@@ -157,6 +71,9 @@ def test_bag_holds_every_published_message(two_runs):
                               (logs / 'trajectory.log').read_text()).group(1))
     assert counts['/setpoint'] == setpoints
     assert counts['/planned_trajectory'] == 1 and counts['/run_complete'] == 1
+    assert counts['/run_parameters'] == 1
+    markers = int(re.search(r'(\d+) marker arrays', (logs / 'plant.log').read_text()).group(1))
+    assert counts['/visualization_markers'] == markers == round(RUN_DURATION / 0.02) + 1
 
 
 def test_rosbags_reads_the_bag(two_runs):

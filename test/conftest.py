@@ -1,0 +1,24 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Fixtures shared by the test files: the node-set runs are made once per session."""
+
+from node_set_runner import run_node_set
+import pytest
+
+
+@pytest.fixture(scope='session')
+def two_runs(tmp_path_factory):
+    """Run the node set twice in separate domains (163, 164): [(bag, exit codes, logs)]."""
+    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i) for i in range(2)]

@@ -1,0 +1,108 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Run the node set as separate processes for the tests (a support module, not tests).
+
+Each run starts the recorder, waits for its ready line, then trajectory, two PIDs and the
+plant from the installed executables, in lockstep, with loopback-only discovery and the
+caller's ROS_DOMAIN_ID; every process is stopped before the run returns.
+"""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import time
+
+from planar2dof_sim import interface, params
+from planar2dof_sim.bag import read_bag
+from rclpy.serialization import deserialize_message
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim'
+RUN_DURATION = 1.5
+
+
+def node_environment(domain_id):
+    """Return the environment of a test's processes: loopback discovery, own domain."""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+    env.setdefault('ROS_LOG_DIR', '/tmp/planar2dof_sim_test_logs')
+    return env
+
+
+def start(name, args, env, logs):
+    """Start one installed executable in its own process group; output to a log file."""
+    log = open(logs / f'{name}.log', 'w')
+    return subprocess.Popen([str(BIN / args[0])] + args[1:], env=env, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop(processes, timeout=10.0):
+    """SIGINT every process group still alive; SIGKILL what has not exited after a while."""
+    for process in processes.values():
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGINT)
+    codes = {}
+    for name, process in processes.items():
+        try:
+            codes[name] = process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            codes[name] = process.wait()
+    return codes
+
+
+def run_node_set(tmp_path, domain_id, extra=()):
+    """Run the full node set once; return (bag path, exit codes, logs folder)."""
+    bag = tmp_path / 'bag'
+    logs = tmp_path / 'logs'
+    logs.mkdir()
+    env = node_environment(domain_id)
+    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true'] + list(
+        extra)
+    processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
+                                                f'bag_path:={bag}'], env, logs)}
+    try:
+        polls = 0
+        while 'recorder ready:' not in (logs / 'recorder.log').read_text():
+            assert processes['recorder'].poll() is None, (logs / 'recorder.log').read_text()
+            polls += 1
+            assert polls < 600, 'recorder did not get ready within 30 s'
+            time.sleep(0.05)  # polling the recorder's log for its ready line
+        processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
+                                        env, logs)
+        for j in (1, 2):
+            processes[f'pid{j}'] = start(f'pid{j}', [
+                'pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
+                f'joint_name:=joint{j}'] + common, env, logs)
+        processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
+        plant_code = processes['plant'].wait(timeout=600)
+    finally:
+        codes = stop(processes)
+    codes['plant'] = plant_code
+    return bag, codes, logs
+
+
+def joint_states(bag):
+    """Return {step: (position, velocity, effort)} of /joint_states in a bag."""
+    dt = params.load()['control_period']
+    states = {}
+    for topic, _type, _time, data in read_bag(bag):
+        if topic == interface.JOINT_STATES.name:
+            msg = deserialize_message(data, interface.JOINT_STATES.type)
+            states[interface.stamp_step(msg.header.stamp, dt)] = (
+                tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
+    return states

@@ -1,0 +1,94 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The live markers against forward kinematics of the joint angles (no DDS)."""
+
+import math
+
+import numpy as np
+from planar2dof_sim import closed_loop, params
+from planar2dof_sim.markers import ArmMarkers
+from planar2dof_sim.trajectory import planar_forward_kinematics
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.spatial.transform import Rotation
+
+
+def planar_points(q1, q2, l1, l2):
+    """Return (link 1 CM, link 2 CM, joint 2, tip) of the rigid planar arm [m]."""
+    elbow = np.array([l1 * math.cos(q1), l1 * math.sin(q1), 0.0])
+    heading2 = np.array([math.cos(q1 + q2), math.sin(q1 + q2), 0.0])
+    return elbow / 2, elbow + heading2 * l2 / 2, elbow, elbow + heading2 * l2
+
+
+def marker_axis(marker):
+    """Return the cylinder axis (marker z) of a marker in the world frame."""
+    o = marker.pose.orientation
+    return Rotation.from_quat([o.x, o.y, o.z, o.w]).apply([0.0, 0.0, 1.0])
+
+
+def arm_state(q, settle):
+    """Return (chain, outputs) at joint angles q, after ``settle`` s of free sag."""
+    values = params.load()
+    chain, _, x = closed_loop.build_plant(values)
+    x = chain.initial_state(q)
+    if settle:
+        x = solve_ivp(lambda _t, y: chain.derivative(y, (0.0, 0.0)), (0.0, settle), x,
+                      method='LSODA', rtol=1e-8, atol=1e-10).y[:, -1]
+    return chain, chain.outputs(x, (0.0, 0.0)), values
+
+
+@pytest.mark.parametrize('q', [(math.pi / 6, math.pi / 6), (2.5, -0.5), (-1.0, 2.0)])
+def test_markers_at_rest_match_forward_kinematics(q):
+    """Prove link cylinders, joint spheres and the trail sit where planar FK puts them."""
+    chain, out, values = arm_state(q, settle=0.0)
+    l1, l2 = values['link.length']
+    cm1, cm2, elbow, tip = planar_points(*out.joint_angles, l1, l2)
+    markers = {(m.ns, m.id): m for m in ArmMarkers(chain).build(out, None).markers}
+    for i, (centre, heading) in enumerate([(cm1, q[0]), (cm2, q[0] + q[1])]):
+        marker = markers[('links', i)]
+        p = marker.pose.position
+        assert np.allclose([p.x, p.y, p.z], centre, atol=1e-12)
+        assert np.allclose(marker_axis(marker), [math.cos(heading), math.sin(heading), 0.0],
+                           atol=1e-12)
+        assert marker.scale.z == pytest.approx(values['link.length'][i])
+        assert marker.scale.x == pytest.approx(2 * values['link.radius'][i])
+    for i, joint in enumerate([np.zeros(3), elbow]):
+        p = markers[('joints', i)].pose.position
+        assert np.allclose([p.x, p.y, p.z], joint, atol=1e-12)
+    trail = markers[('end_effector_trail', 0)].points
+    assert np.allclose([trail[-1].x, trail[-1].y], planar_forward_kinematics(*q, l1, l2))
+    assert all(m.header.frame_id == 'world' for m in markers.values())
+
+
+def test_markers_of_a_sagging_arm_follow_the_measured_angles():
+    """Prove that under gravity sag the markers stay within 1 mm of planar FK, in x–y."""
+    chain, out, values = arm_state((math.pi / 6, math.pi / 6), settle=0.3)
+    l1, l2 = values['link.length']
+    cm1, cm2, elbow, _tip = planar_points(*out.joint_angles, l1, l2)
+    markers = {(m.ns, m.id): m for m in ArmMarkers(chain).build(out, None).markers}
+    for key, expected in [(('links', 0), cm1), (('links', 1), cm2), (('joints', 1), elbow)]:
+        p = markers[key].pose.position
+        assert np.linalg.norm(np.array([p.x, p.y]) - expected[:2]) < 1e-3, key
+    sag = markers[('links', 1)].pose.position.z
+    assert sag < -1e-3  # the joints' z springs carry the weight: the arm hangs lower
+
+
+def test_trail_keeps_the_latest_points():
+    """Prove the trail is bounded and keeps the newest end-effector positions."""
+    chain, out, _values = arm_state((0.3, 0.4), settle=0.0)
+    markers = ArmMarkers(chain, trail_length=3)
+    for _ in range(5):
+        array = markers.build(out, None)
+    assert len(array.markers[-1].points) == 3
