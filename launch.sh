@@ -15,11 +15,12 @@ usage: ./launch.sh [--realtime|--lockstep] [--duration S] [--params FILE] [--no-
   --realtime     step on the wall clock with the latest commands
   --duration S   simulated time [s] (default: run_duration, 10 s)
   --params FILE  ROS parameter file (default: the installed config/params.yaml)
-  --no-record    do not start the recorder
+  --no-record    do not start the recorder (and write no report)
+  --no-report    record, but do not write the figures and report.md
   --bag NAME     bag directory name under bags/ (default: run_<date>_<time>)
 USAGE
 }
-mode=lockstep duration='' params_file='' record=1 bag_name=''
+mode=lockstep duration='' params_file='' record=1 report=1 bag_name=''
 while [ $# -gt 0 ]; do
   case "$1" in
     --realtime) mode=realtime ;;
@@ -27,6 +28,7 @@ while [ $# -gt 0 ]; do
     --duration) duration=${2:?--duration needs a value}; shift ;;
     --params) params_file=$(realpath "${2:?--params needs a file}"); shift ;;
     --no-record) record=0 ;;
+    --no-report) report=0 ;;
     --bag) bag_name=${2:?--bag needs a name}; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
@@ -129,5 +131,10 @@ if [ $record = 1 ]; then
   grep -h 'recorded ' "$logs/recorder.log" | sed 's/^.*\] //' || true
   $(exe run_summary) "$bag" --params "$params_file" || status=1
   echo "bag: $bag (bags/latest)"
+  if [ $report = 1 ]; then
+    $(exe report) "$bag" > "$logs/report.log" 2>&1 || { cat "$logs/report.log" >&2; status=1; }
+    grep -h '^report:' "$logs/report.log" >&2 || true
+    echo "report: $bag/report.md (figures beside it)"
+  fi
 fi
 exit "$status"

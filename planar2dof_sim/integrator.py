@@ -64,9 +64,11 @@ class PlantIntegrator:
         :raises NonFiniteStateError: when the integration yields NaN or ±inf
         """
         torques = np.array(motor_torques, dtype=float)
-        solution = solve_ivp(lambda _t, y: self.chain.derivative(y, torques), (t0, t0 + dt), x,
-                             method=self.method, rtol=self.rtol, atol=self.atol,
-                             first_step=self._next_step)
+        # An unphysical model overflows on the way to failing; the check below reports it.
+        with np.errstate(over='ignore', invalid='ignore'):
+            solution = solve_ivp(lambda _t, y: self.chain.derivative(y, torques), (t0, t0 + dt), x,
+                                 method=self.method, rtol=self.rtol, atol=self.atol,
+                                 first_step=self._next_step)
         self.evaluations += solution.nfev
         x_next = solution.y[:, -1]
         if not solution.success or not np.all(np.isfinite(x_next)):

@@ -20,12 +20,55 @@ quietly on SIGINT/SIGTERM (KeyboardInterrupt or ExternalShutdownException).
 """
 
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
 
-def run(name, make_node, spin=rclpy.spin, args=None):
+#: Longest single wait of the executor [s] (see :func:`bounded_spin`).
+SPIN_WAKE_PERIOD = 0.1
+
+
+class Throttle:
+    """
+    Let an event through at most once per period of wall time (throttled reports).
+
+    :param period: shortest interval between two events [s]
+    """
+
+    def __init__(self, period=1.0):
+        self.period = period
+        self._last = None
+
+    def ready(self):
+        """Return whether the period has passed since the last event let through."""
+        now = time.monotonic()
+        if self._last is not None and now - self._last < self.period:
+            return False
+        self._last = now
+        return True
+
+
+def bounded_spin(node):
+    """
+    Spin like rclpy.spin, but never wait longer than SPIN_WAKE_PERIOD at a time.
+
+    On a signal, rclpy's (Jazzy) signal thread first wakes the executors and then shuts the
+    contexts down. An executor woken in between finds the context still valid and starts a
+    new, unbounded wait that nothing ends: the process hangs (seen by the recorder's tests
+    under CPU load, a few signals in a hundred). A bounded wait sees the shut-down context.
+    """
+    executor = rclpy.get_global_executor()
+    executor.add_node(node)
+    try:
+        while executor.context.ok():
+            executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD)
+    finally:
+        executor.remove_node(node)
+
+
+def run(name, make_node, spin=bounded_spin, args=None):
     """
     Run a node until ``spin`` returns or a signal arrives; return the exit status.
 
@@ -46,6 +89,12 @@ def run(name, make_node, spin=rclpy.spin, args=None):
         status = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # A signal between the executor's context check and its wait-set construction
+        # raises RCLError ('the given context is not valid', ros2/ros2cli#854) instead of
+        # ExternalShutdownException: still a shutdown. Anything else is a real error.
+        if node is None or node.context.ok():
+            raise
     finally:
         if node is not None:
             farewell = node.farewell()

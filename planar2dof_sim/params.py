@@ -187,6 +187,10 @@ SCHEMA = {spec.name: spec for spec in (
               choices=('lockstep', 'realtime')),
     ParamSpec('plant.exit_when_done', True, '',
               'plant exits (status 0) after publishing /run_complete', choices=(True, False)),
+    ParamSpec('plant.command_timeout', 0.5, 's',
+              'watchdog: wall time after which a joint without commands is silent (realtime: '
+              'safe torque 0 N·m; lockstep: reported while the plant waits)',
+              minimum=0.0, minimum_inclusive=False),
     ParamSpec('plant.marker_period', 0.02, 's',
               'sim-time interval of the /visualization_markers array (rounded to whole '
               'control periods)', minimum=0.0, minimum_inclusive=False),

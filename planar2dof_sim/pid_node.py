@@ -20,14 +20,16 @@ the effort once per step and publishes it stamped with that step. A step seen ag
 plant re-sending) gets the same command again, so a re-send never advances the integrator.
 """
 
+import math
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from . import interface, params
-from .node_main import run
+from .node_main import run, Throttle
 from .pid import GAIN_FIELDS, PidController
 from .ros_params import NodeParameters
 
@@ -54,6 +56,12 @@ class JointPid(Node):
         self.controller = PidController(params.pid_gains(values, self.index), self.dt)
         self.states = {}
         self.setpoints = {}
+        self.last_setpoint = None
+        self.bad_setpoints = 0
+        self._throttle = Throttle()
+        self._diagnostics = self.create_publisher(interface.DIAGNOSTICS.type,
+                                                  interface.DIAGNOSTICS.name,
+                                                  interface.DIAGNOSTICS.qos)
         commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
                                          interface.EFFORT_COMMANDS.name,
                                          interface.EFFORT_COMMANDS.qos)
@@ -75,19 +83,49 @@ class JointPid(Node):
     def _on_state(self, msg):
         if self.joint not in msg.name:
             return
-        i = msg.name.index(self.joint)
+        i = list(msg.name).index(self.joint)
+        if len(msg.position) <= i or len(msg.velocity) <= i:
+            return  # not a state this controller can use; the plant never sends one
         step = interface.stamp_step(msg.header.stamp, self.dt)
         self.states[step] = (msg.position[i], msg.velocity[i])
         self._answer(step)
 
     def _on_setpoint(self, msg):
-        if not msg.points or self.joint not in msg.joint_names:
-            return
-        i = msg.joint_names.index(self.joint)
-        point = msg.points[0]
         step = interface.stamp_step(msg.header.stamp, self.dt)
-        self.setpoints[step] = (point.positions[i], point.velocities[i])
+        setpoint = self._valid_setpoint(msg)
+        if setpoint is None:
+            self.bad_setpoints += 1
+            self._report_bad_setpoint()
+            if self.last_setpoint is None:
+                return  # nothing valid to hold yet: this step waits for a good one
+            setpoint = self.last_setpoint
+        self.last_setpoint = setpoint
+        self.setpoints[step] = setpoint
         self._answer(step)
+
+    def _valid_setpoint(self, msg):
+        """Return (q_des [rad], qd_des [rad/s]) of this joint, or None if unusable."""
+        if not msg.points or self.joint not in msg.joint_names:
+            return None
+        i = list(msg.joint_names).index(self.joint)
+        point = msg.points[0]
+        if len(point.positions) <= i or len(point.velocities) <= i:
+            return None
+        setpoint = (point.positions[i], point.velocities[i])
+        return setpoint if all(math.isfinite(v) for v in setpoint) else None
+
+    def _report_bad_setpoint(self):
+        if not self._throttle.ready():
+            return
+        held = ('holding the last valid one' if self.last_setpoint is not None
+                else 'no valid setpoint yet')
+        message = f'{self.bad_setpoints} malformed or non-finite setpoint(s); {held}'
+        self.get_logger().warning(f'pid {self.joint}: {message}')
+        status = DiagnosticStatus(level=DiagnosticStatus.WARN, name=f'pid {self.joint}',
+                                  message=message, hardware_id='planar2dof_sim',
+                                  values=[KeyValue(key='bad_setpoints',
+                                                   value=str(self.bad_setpoints))])
+        self._diagnostics.publish(DiagnosticArray(status=[status]))
 
     def _answer(self, step):
         if (step not in self.states or step not in self.setpoints

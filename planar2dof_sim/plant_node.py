@@ -23,7 +23,9 @@ control period with the latest command of each joint (zero-order hold).
 
 import math
 import sys
+import time
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, WrenchStamped
 import numpy as np
 import rclpy
@@ -34,9 +36,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, String
 
 from . import closed_loop, interface, params
+from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
-from .node_main import run
+from .node_main import run, SPIN_WAKE_PERIOD, Throttle
 from .ros_params import NodeParameters
 
 #: Wall time without an answer after which the plant sends the current step again [s].
@@ -56,7 +59,10 @@ class Plant(Node):
         self.n_steps = closed_loop.step_count(self.values)
         self.step = 0
         self.applied = [0.0] * self.chain.n_links
-        self.commands = {}
+        self.gate = CommandGate(self.joint_names, self.values['pid.effort_limit'],
+                                self.values['plant.command_timeout'])
+        self.silent = []
+        self._throttle = Throttle()
         self.done = False
         self.markers = ArmMarkers(self.chain)
         self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
@@ -71,7 +77,7 @@ class Plant(Node):
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
         self._start_timer = self.create_timer(0.05, self._try_start)
-        self._last_publish = self.get_clock().now()
+        self._step_started = time.monotonic()
         self._resend_timer = None
         self._realtime_timer = None
         self.get_logger().info(
@@ -120,33 +126,32 @@ class Plant(Node):
             self._realtime_timer = self.create_timer(self.dt, self._advance)
 
     def _on_command(self, msg):
-        if len(msg.name) != 1 or len(msg.effort) != 1 or msg.name[0] not in self.joint_names:
-            return
-        effort = msg.effort[0]
-        if not math.isfinite(effort):
-            return
-        if self.values['plant.mode'] == 'realtime':
-            self.commands[msg.name[0]] = effort
-            return
-        if interface.stamp_step(msg.header.stamp, self.dt) != self.step or not self.started:
-            return
-        self.commands[msg.name[0]] = effort
-        if len(self.commands) == len(self.joint_names):
+        lockstep = self.values['plant.mode'] == 'lockstep'
+        current = (self.step if self.started else -1) if lockstep else None
+        reason = self.gate.offer(list(msg.name), list(msg.effort),
+                                 interface.stamp_step(msg.header.stamp, self.dt), current,
+                                 time.monotonic())
+        if reason is not None:
+            self._report()
+        elif lockstep and self.gate.complete():
             self._advance()
 
     def _advance(self):
         if self.done:
             return
-        # Lockstep holds every joint's command here; realtime keeps the latest of each
-        # (zero-order hold) and applies nothing to a joint that never sent one.
-        self.applied = [self.commands.get(name, 0.0) for name in self.joint_names]
         if self.values['plant.mode'] == 'lockstep':
-            self.commands = {}
+            self.applied = self.gate.take()
+        else:
+            now = time.monotonic()
+            self.applied = self.gate.hold(now)
+            self._watch(self.gate.silent(now), 'applying the safe torque '
+                        f'{SAFE_TORQUE:g} N·m')
         try:
             self.state = self.integrator.step(self.state, self.applied, self.step * self.dt,
                                               self.dt)
         except NonFiniteStateError as error:
             self.get_logger().error(f'plant: {error}; stopping')
+            self._diagnose(DiagnosticStatus.ERROR, 'model', str(error))
             self.done, self.exit_code = True, 1
             return
         self.step += 1
@@ -164,16 +169,52 @@ class Plant(Node):
     def _resend(self):
         if self.done:
             return
-        age = (self.get_clock().now() - self._last_publish).nanoseconds * 1e-9
-        if age >= RESEND_PERIOD:
-            missing = [name for name in self.joint_names if name not in self.commands]
-            self.get_logger().warning(f'plant: no command for step {self.step} from '
-                                      f'{", ".join(missing)} after {age:.1f} s; sending again')
+        now = time.monotonic()
+        waiting = [name for name in self.joint_names if name not in self.gate.pending]
+        self._watch([name for name in self.gate.silent(now, since=self._step_started)
+                     if name in waiting], f'lockstep waits at step {self.step}')
+        if now - self._step_started >= RESEND_PERIOD:
             self._publish_state()
+
+    def _watch(self, silent, action):
+        """Say once when joints fall silent or come back (watchdog, plant.command_timeout)."""
+        if silent == self.silent:
+            return
+        if silent:
+            message = (f'no command from {", ".join(silent)} for more than '
+                       f'{self.gate.timeout:g} s: {action}')
+            self.get_logger().error(f'plant: {message}')
+            self._diagnose(DiagnosticStatus.ERROR, 'command watchdog', message)
+        else:
+            self.get_logger().info(f'plant: commands from {", ".join(self.silent)} resumed')
+            self._diagnose(DiagnosticStatus.OK, 'command watchdog', 'all joints commanding')
+        self.silent = silent
+
+    def _report(self):
+        """Log and publish the rejection counts, at most once per REPORT_PERIOD."""
+        if not self._throttle.ready():
+            return
+        counts = self.gate.counts()
+        message = 'rejected effort commands: ' + ', '.join(
+            f'{reason} {count}' for reason, count in counts.items())
+        self.get_logger().warning(f'plant: {message}')
+        self._diagnose(DiagnosticStatus.WARN, 'effort commands', message, counts)
+
+    def _diagnose(self, level, what, message, values=None):
+        status = DiagnosticStatus(level=level, name=f'plant: {what}', message=message,
+                                  hardware_id='planar2dof_sim',
+                                  values=[KeyValue(key=k, value=str(v))
+                                          for k, v in (values or {}).items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = interface.step_stamp(self.step, self.dt)
+        self._topic_publishers[interface.DIAGNOSTICS.name].publish(array)
 
     def _finish(self):
         self.done = True
         self._topic_publishers[interface.RUN_COMPLETE.name].publish(Bool(data=True))
+        if any(self.gate.counts().values()):
+            self._throttle = Throttle()
+            self._report()
         angles = ', '.join(f'{name} {math.degrees(a):.4f}°' for name, a in
                            zip(self.joint_names, self._last_outputs.joint_angles))
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
@@ -223,7 +264,7 @@ class Plant(Node):
             self.marker_step = self.step
             self.marker_arrays += 1
         self.published += 1
-        self._last_publish = self.get_clock().now()
+        self._step_started = time.monotonic()
 
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""
@@ -242,8 +283,9 @@ def _matrix(rows, labels):
 def spin_until_done(node):
     """Spin the plant until its run is complete; return its exit status."""
     while rclpy.ok() and not node.done:
-        rclpy.spin_once(node, timeout_sec=0.1)
-    node.flush()
+        rclpy.spin_once(node, timeout_sec=SPIN_WAKE_PERIOD)
+    if node.done:  # not after a signal: the context is gone then
+        node.flush()
     return node.exit_code
 
 

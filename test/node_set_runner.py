@@ -65,8 +65,29 @@ def stop(processes, timeout=10.0):
     return codes
 
 
-def run_node_set(tmp_path, domain_id, extra=()):
-    """Run the full node set once; return (bag path, exit codes, logs folder)."""
+def wait_for_line(logs, name, text, process, timeout=30.0):
+    """Wait until a process's log holds ``text`` (polling its log file)."""
+    deadline = time.monotonic() + timeout
+    while text not in (logs / f'{name}.log').read_text():
+        assert process.poll() is None, (logs / f'{name}.log').read_text()
+        assert time.monotonic() < deadline, f'{name} did not log {text!r} within {timeout} s'
+        time.sleep(0.05)
+
+
+def start_pid(j, common, env, logs, name=None):
+    """Start the PID of joint j (1-based) with the common arguments."""
+    return start(name or f'pid{j}', ['pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
+                                     f'joint_name:=joint{j}'] + common, env, logs)
+
+
+def run_node_set(tmp_path, domain_id, extra=(), during=None):
+    """
+    Run the full node set once; return (bag path, exit codes, logs folder).
+
+    :param extra: further ``--ros-args`` for every node
+    :param during: callable(processes, common, env, logs) run once the plant has started
+        the run (fault injection); it may add processes to the dict
+    """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
     logs.mkdir()
@@ -76,19 +97,15 @@ def run_node_set(tmp_path, domain_id, extra=()):
     processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
                                                 f'bag_path:={bag}'], env, logs)}
     try:
-        polls = 0
-        while 'recorder ready:' not in (logs / 'recorder.log').read_text():
-            assert processes['recorder'].poll() is None, (logs / 'recorder.log').read_text()
-            polls += 1
-            assert polls < 600, 'recorder did not get ready within 30 s'
-            time.sleep(0.05)  # polling the recorder's log for its ready line
+        wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
         processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
                                         env, logs)
         for j in (1, 2):
-            processes[f'pid{j}'] = start(f'pid{j}', [
-                'pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
-                f'joint_name:=joint{j}'] + common, env, logs)
+            processes[f'pid{j}'] = start_pid(j, common, env, logs)
         processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
+        if during is not None:
+            wait_for_line(logs, 'plant', 'run starts', processes['plant'])
+            during(processes, common, env, logs)
         plant_code = processes['plant'].wait(timeout=600)
     finally:
         codes = stop(processes)
