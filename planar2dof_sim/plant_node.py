@@ -105,17 +105,18 @@ class Plant(Node):
 
     def _try_start(self):
         lockstep = self.values['plant.mode'] == 'lockstep'
-        if lockstep and self.count_publishers(interface.EFFORT_COMMANDS.name) < len(
-                self.joint_names):
+        # Both modes start with the controllers and the planner matched: a realtime run
+        # that began before discovery finished would spend its first seconds uncontrolled.
+        if self.count_publishers(interface.EFFORT_COMMANDS.name) < len(self.joint_names):
             return
-        if lockstep and self.count_publishers(interface.SETPOINT.name) < 1:
+        if self.count_publishers(interface.SETPOINT.name) < 1:
             return
         if any(self.count_subscribers(name) < self._required_subscribers(name)
                for name in self._topic_publishers):
             return
         self._start_timer.cancel()
         self.started = True
-        self._start_time = self.get_clock().now()
+        self._run_started = time.monotonic()
         self.get_logger().info('plant: node set matched, run starts')
         self._topic_publishers[interface.RUN_PARAMETERS.name].publish(
             String(data=params.ros_parameter_file(self.values)))
@@ -144,7 +145,8 @@ class Plant(Node):
         else:
             now = time.monotonic()
             self.applied = self.gate.hold(now)
-            self._watch(self.gate.silent(now), 'applying the safe torque '
+            self._watch(self.gate.silent(now, since=self._run_started),
+                        'applying the safe torque '
                         f'{SAFE_TORQUE:g} N·m')
         try:
             self.state = self.integrator.step(self.state, self.applied, self.step * self.dt,
@@ -162,7 +164,7 @@ class Plant(Node):
             self._finish()
 
     def _log_progress(self):
-        wall = (self.get_clock().now() - self._start_time).nanoseconds * 1e-9
+        wall = time.monotonic() - self._run_started
         self.get_logger().info(f'plant: t = {self.step * self.dt:.3f} s, real-time factor '
                                f'{self.step * self.dt / wall:.3f}')
 

@@ -22,3 +22,23 @@ import pytest
 def two_runs(tmp_path_factory):
     """Run the node set twice in separate domains (163, 164): [(bag, exit codes, logs)]."""
     return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i) for i in range(2)]
+
+
+@pytest.fixture
+def reliability():
+    """
+    Return a function that records one row of README's Reliability table.
+
+    Rows go to the JSON-lines file named by PLANAR2DOF_RELIABILITY_LOG when it is set
+    (``python bench/reliability.py`` sets it and prints the table); otherwise nowhere.
+    """
+    import json
+    import os
+
+    def record(fault, injected, outcome, lost='0'):
+        path = os.environ.get('PLANAR2DOF_RELIABILITY_LOG')
+        if path:
+            with open(path, 'a', encoding='utf-8') as stream:
+                stream.write(json.dumps({'fault': fault, 'injected': injected,
+                                         'outcome': outcome, 'lost': lost}) + '\n')
+    return record

@@ -70,7 +70,7 @@ def flood(domain_id, stop_event, sent):
         rclpy.shutdown(context=context)
 
 
-def test_flood_of_bad_commands_changes_nothing(tmp_path):
+def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
     """Prove 3000 bad commands per second are rejected, never applied, and the run ends."""
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     stop_event, sent = threading.Event(), [0, 0.0]  # messages, seconds of flooding
@@ -102,6 +102,12 @@ def test_flood_of_bad_commands_changes_nothing(tmp_path):
     counts = {kv.key: int(kv.value) for kv in reports[-1].values}
     assert counts['non_finite'] > 0 and counts['malformed'] > 0
     assert counts['unknown_joint'] > 0 and counts['wrong_step'] > 0
+    listing = ', '.join(f'{reason} {count}' for reason, count in counts.items())
+    reliability('flood of bad effort commands (lockstep)',
+                f'{sent[0]} commands at {rate:.0f}/s: NaN, ±inf, unknown joint, wrong size, '
+                'wrong step',
+                f'run completed; joint angles equal the clean offline run (≤ 1e-9 rad); '
+                f'plant counted {listing}')
 
 
 def kill_pid2_and_restart(after):
@@ -121,7 +127,8 @@ def kill_pid2_and_restart(after):
     ('lockstep', 121, 'lockstep waits at step'),
     ('realtime', 122, 'applying the safe torque 0 N·m'),
 ])
-def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id, says):
+def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id, says,
+                                                      reliability):
     """Prove a SIGKILLed PID is named by the watchdog, and restarting it lets the run end."""
     bag, codes, logs = run_node_set(
         tmp_path, domain_id, ['-p', f'run_duration:={SHORT}', '-p', f'plant.mode:={mode}'],
@@ -135,9 +142,12 @@ def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id,
                 if s.name == 'plant: command watchdog']
     assert [s.level for s in watchdog][:2] == [2, 0]  # ERROR, then OK when it resumed
     assert max(joint_states(bag)) == round(SHORT / 1e-3)
+    reliability(f'PID of joint2 SIGKILLed mid-run ({mode})', 'SIGKILL, restart after 0.5 s',
+                f'watchdog named joint2 after 0.5 s ({says}); resumed on restart; run '
+                'completed, exit 0', '0 (bag complete)')
 
 
-def test_non_finite_model_stops_the_plant_without_publishing_nan(tmp_path):
+def test_non_finite_model_stops_the_plant_without_publishing_nan(tmp_path, reliability):
     """Prove absurd parameters stop the plant with status 1, a report, and no NaN sent."""
     bag, codes, logs = run_node_set(tmp_path, 123, ['-p', 'gravity:=1.0e300'])
     assert codes['plant'] == 1
@@ -148,6 +158,9 @@ def test_non_finite_model_stops_the_plant_without_publishing_nan(tmp_path):
     errors = [s for array in messages[interface.DIAGNOSTICS.name] for s in array.status
               if s.level == 2 and s.name == 'plant: model']
     assert errors and 'integration failed' in errors[0].message
+    reliability('non-finite model state', 'gravity = 1e300 m/s²',
+                f'plant stopped at step {max(states)}, exit 1, diagnostics ERROR, no NaN '
+                'published', '0')
 
 
 def shared_memory():
@@ -157,11 +170,12 @@ def shared_memory():
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_every_node_exits_within_a_second_and_cleans_up(tmp_path, signum):
+def test_every_node_exits_within_a_second_and_cleans_up(tmp_path, signum, reliability):
     """Prove each node exits 0 within 1 s of SIGINT/SIGTERM and leaves no shm segments."""
     env = node_environment(124 if signum == signal.SIGINT else 125)
     logs = tmp_path
     before = shared_memory()
+    exits = {}
     processes = {
         'recorder': start('recorder', ['recorder', '--ros-args', '-p',
                                        f'bag_path:={tmp_path / "bag"}'], env, logs),
@@ -180,12 +194,16 @@ def test_every_node_exits_within_a_second_and_cleans_up(tmp_path, signum):
             elapsed = time.monotonic() - sent
             assert code == 0, (name, code, (logs / f'{name}.log').read_text()[-1500:])
             assert elapsed < 1.0, f'{name} took {elapsed:.2f} s to exit'
+            exits[name] = elapsed
     finally:
         stop(processes)
     assert shared_memory() - before == set()
+    reliability(f'{signal.Signals(signum).name} to every node', 'recorder, trajectory, pid, plant',
+                'exit 0 within ' + ', '.join(f'{n} {t:.2f} s' for n, t in exits.items())
+                + '; no shared-memory segments left', '0')
 
 
-def test_launcher_notices_a_dead_node_and_exits_non_zero(tmp_path):
+def test_launcher_notices_a_dead_node_and_exits_non_zero(tmp_path, reliability):
     """Prove launch.sh stops the rest cleanly and fails when a node dies mid-run."""
     env = node_environment(126)
     launcher = subprocess.Popen(
@@ -217,3 +235,6 @@ def test_launcher_notices_a_dead_node_and_exits_non_zero(tmp_path):
     bag = ROOT / 'bags' / f'fault_{os.getpid()}'
     assert (bag / 'metadata.yaml').exists()
     shutil.rmtree(bag)
+    reliability('node dies under launch.sh', 'SIGKILL to pid_joint2',
+                f'launch.sh named it, stopped the rest, exit {launcher.returncode}; bag '
+                'finalised', '0')

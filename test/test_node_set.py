@@ -84,7 +84,7 @@ def test_rosbags_reads_the_bag(two_runs):
     assert decoded == {topic: n for topic, n in bag_message_counts(bag).items() if n}
 
 
-def test_bad_parameter_exits_2_naming_it(tmp_path):
+def test_bad_parameter_exits_2_naming_it(tmp_path, reliability):
     """Prove a node refuses a bad start-up value with the parameter's name and range."""
     env = node_environment(165)
     result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'pid.kp:=[-1.0, 0.6]'],
@@ -94,6 +94,8 @@ def test_bad_parameter_exits_2_naming_it(tmp_path):
     result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'joint_name:=joint7'],
                             env=env, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and 'joint_name' in result.stderr + result.stdout
+    reliability('bad start-up parameter', 'pid.kp = [-1.0, 0.6]; joint_name = joint7',
+                'exit 2, one line naming the parameter, value and range', '0')
 
 
 def test_realtime_mode_completes(tmp_path):
@@ -106,7 +108,7 @@ def test_realtime_mode_completes(tmp_path):
     assert all(np.all(np.isfinite(s[0])) for s in states.values())
 
 
-def test_pid_gains_change_at_run_time_and_bad_ones_are_refused():
+def test_pid_gains_change_at_run_time_and_bad_ones_are_refused(reliability):
     """Prove a running pid accepts valid gains and refuses bad ones, keeping the old ones."""
     import rclpy
     from rclpy.parameter import Parameter
@@ -142,6 +144,8 @@ def test_pid_gains_change_at_run_time_and_bad_ones_are_refused():
         assert not refused.successful and 'pid.kp[0] = -1.0 is out of range' in refused.reason
         assert kp() == [3.0, 0.6]
         assert set_kp([2.0, 0.6]).successful and kp() == [2.0, 0.6]
+        reliability('bad parameter set while running', 'pid.kp = [-1.0, 0.6] on /pid_joint1',
+                    f'refused: "{refused.reason}"; old gains kept', '0')
         node.destroy_node()
     finally:
         rclpy.try_shutdown()

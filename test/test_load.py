@@ -1,0 +1,78 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Load: the full node set at 1 kHz for 60 s of sim time, every topic recorded.
+
+Domain 127 belongs to this file. This is the slowest test (about ten minutes here, set by
+the plant's real-time factor); it proves zero drops and a bounded recorder.
+"""
+
+import re
+import threading
+import time
+
+from node_set_runner import run_node_set
+from planar2dof_sim.bag import bag_message_counts
+
+LOAD_DURATION = 60.0  # [s] of sim time
+
+
+def resident_kib(pid):
+    """Return the resident set size of a process [KiB], or None once it is gone."""
+    try:
+        with open(f'/proc/{pid}/status', encoding='ascii') as stream:
+            match = re.search(r'VmRSS:\s+(\d+) kB', stream.read())
+    except OSError:
+        return None
+    return int(match.group(1)) if match else None
+
+
+def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
+    """Prove every published message is in the bag and the recorder's memory stays flat."""
+    samples = []
+
+    def watch_recorder(processes, _common, _env, _logs):
+        def sample():
+            while (rss := resident_kib(processes['recorder'].pid)) is not None:
+                samples.append((time.monotonic(), rss))
+                time.sleep(1.0)
+        threading.Thread(target=sample, daemon=True).start()
+
+    bag, codes, logs = run_node_set(tmp_path, 127, ['-p', f'run_duration:={LOAD_DURATION}'],
+                                    watch_recorder)
+    assert all(code == 0 for code in codes.values()), codes
+    counts = bag_message_counts(bag)
+    plant = int(re.search(r'published (\d+) messages per topic',
+                          (logs / 'plant.log').read_text()).group(1))
+    assert plant == round(LOAD_DURATION / 1e-3) + 1
+    per_step = ['/clock', '/joint_states', '/link_poses', '/link_momenta', '/end_effector',
+                '/energy', '/joint1/reaction', '/joint2/reaction']
+    assert all(counts[topic] == plant for topic in per_step), counts
+    pids = sum(int(re.search(r'published (\d+) commands', (logs / f'pid{j}.log').read_text())
+                   .group(1)) for j in (1, 2))
+    assert counts['/effort_commands'] == pids
+    setpoints = int(re.search(r'published (\d+) setpoints',
+                              (logs / 'trajectory.log').read_text()).group(1))
+    assert counts['/setpoint'] == setpoints
+    # Memory: after the first tenth of the run the recorder's RSS may not keep growing.
+    assert len(samples) > 10
+    warm = samples[len(samples) // 10][1]
+    peak = max(rss for _t, rss in samples)
+    assert peak - warm < 30 * 1024, f'recorder RSS grew {peak - warm} KiB after warm-up'
+    total = sum(counts.values())
+    reliability('load: 60 s of sim time at 1 kHz, every topic recorded',
+                f'{total} messages on {len(counts)} topics',
+                'bag counts equal the counts the publishers report; recorder RSS '
+                f'{warm // 1024} MiB after warm-up, peak {peak // 1024} MiB', '0')
