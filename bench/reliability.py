@@ -42,11 +42,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--quick', action='store_true', help='skip the 60 s load test')
     args = parser.parse_args()
-    tests = [t for t in TESTS if not (args.quick and 'test_load' in t)]
-    tests = [t for t in tests if (ROOT / t.split('::')[0]).exists()]
+    tests = [t for t in TESTS if (ROOT / t.split('::')[0]).exists()]
     with tempfile.TemporaryDirectory() as folder:
         log = Path(folder) / 'rows.jsonl'
         os.environ['PLANAR2DOF_RELIABILITY_LOG'] = str(log)
+        os.environ['PLANAR2DOF_LOAD_TEST'] = '0' if args.quick else '1'
         status = pytest.main(['-q', '-p', 'no:cacheprovider', '--rootdir', str(ROOT)]
                              + [str(ROOT / t) for t in tests])
         rows = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []

@@ -80,13 +80,14 @@ def start_pid(j, common, env, logs, name=None):
                                      f'joint_name:=joint{j}'] + common, env, logs)
 
 
-def run_node_set(tmp_path, domain_id, extra=(), during=None):
+def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
     :param extra: further ``--ros-args`` for every node
     :param during: callable(processes, common, env, logs) run once the plant has started
         the run (fault injection); it may add processes to the dict
+    :param timeout: wall time the plant may take to finish the run [s]
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
@@ -106,7 +107,7 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None):
         if during is not None:
             wait_for_line(logs, 'plant', 'run starts', processes['plant'])
             during(processes, common, env, logs)
-        plant_code = processes['plant'].wait(timeout=600)
+        plant_code = processes['plant'].wait(timeout=timeout)
     finally:
         codes = stop(processes)
     codes['plant'] = plant_code

@@ -15,16 +15,19 @@
 """
 Load: the full node set at 1 kHz for 60 s of sim time, every topic recorded.
 
-Domain 127 belongs to this file. This is the slowest test (about ten minutes here, set by
-the plant's real-time factor); it proves zero drops and a bounded recorder.
+Domain 127 belongs to this file. This is the slowest test (12–15 minutes on this 2-core
+machine, set by the plant's real-time factor), so it runs only when
+PLANAR2DOF_LOAD_TEST=1 (``python bench/reliability.py`` sets it), not in `.ci/run`.
 """
 
+import os
 import re
 import threading
 import time
 
 from node_set_runner import run_node_set
 from planar2dof_sim.bag import bag_message_counts
+import pytest
 
 LOAD_DURATION = 60.0  # [s] of sim time
 
@@ -39,6 +42,8 @@ def resident_kib(pid):
     return int(match.group(1)) if match else None
 
 
+@pytest.mark.skipif(os.environ.get('PLANAR2DOF_LOAD_TEST') != '1',
+                    reason='12-15 min load test: PLANAR2DOF_LOAD_TEST=1 (bench/reliability.py)')
 def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
     """Prove every published message is in the bag and the recorder's memory stays flat."""
     samples = []
@@ -50,8 +55,9 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
                 time.sleep(1.0)
         threading.Thread(target=sample, daemon=True).start()
 
+    # 60 s of sim time at a real-time factor that can drop to 0.05 on a loaded 2-core box
     bag, codes, logs = run_node_set(tmp_path, 127, ['-p', f'run_duration:={LOAD_DURATION}'],
-                                    watch_recorder)
+                                    watch_recorder, timeout=LOAD_DURATION / 0.05)
     assert all(code == 0 for code in codes.values()), codes
     counts = bag_message_counts(bag)
     plant = int(re.search(r'published (\d+) messages per topic',
