@@ -22,8 +22,18 @@ Messages go in as the CDR bytes a raw rclpy subscription hands over; they are st
 
 Time stamps are integer nanoseconds; for a recorder they are receive times since the Unix
 epoch (or simulated time, if the recorder runs on /clock).
+
+Crash safety: memory holds the chunk being filled (about `chunk_size` bytes) and a small index
+entry per finished chunk, never the messages written before. Each chunk the MCAP writer finishes,
+because it outgrew `chunk_size` or because :meth:`BagWriter.flush` ended it early, is handed to
+the operating system at once, and every `fsync_every`-th one is also forced to the disk. A
+process killed outright (SIGKILL) thus leaves an MCAP file without summary whose complete
+chunks a non-seeking reader still reads; only the chunk being filled is lost, and
+:mod:`planar2dof_sim.bag_repair` makes a complete bag of the rest. A write error (a full disk)
+raises :class:`BagWriteError` and closes the bag for good, leaving the same kind of file.
 """
 
+import contextlib
 import dataclasses
 import functools
 import importlib.util
@@ -241,11 +251,16 @@ class QosDescription:
         }
 
 
+class BagWriteError(OSError):
+    """Writing a bag's file failed (e.g. no space left); the message names the bag and why."""
+
+
 @dataclasses.dataclass
 class _Topic:
     name: str
     type_name: str
-    qos: QosDescription
+    offered_qos_profiles: list  # the rosbag2 dicts, parsed from the channel's metadata string
+    type_description_hash: str
     channel_id: int
     message_count: int = 0
 
@@ -260,9 +275,13 @@ class BagWriter:
 
     Use as a context manager, or call close(); until then the MCAP file has no summary and
     ``metadata.yaml`` does not exist.
+
+    Once a call has raised BagWriteError, the bag is closed: it is left without summary and
+    metadata.yaml (see :mod:`planar2dof_sim.bag_repair`) and later calls raise RuntimeError.
     """
 
-    def __init__(self, path, chunk_size=DEFAULT_CHUNK_SIZE, compression=DEFAULT_COMPRESSION):
+    def __init__(self, path, chunk_size=DEFAULT_CHUNK_SIZE, compression=DEFAULT_COMPRESSION,
+                 fsync_every=0):
         """
         Create the bag directory and start its MCAP file.
 
@@ -270,15 +289,20 @@ class BagWriter:
         :param chunk_size: MCAP chunk size [bytes]; smaller chunks mean less data lost on a crash
             and finer seeking, larger ones better compression.
         :param compression: Chunk compression: 'zstd', 'lz4' or 'none'.
+        :param fsync_every: Force every this many finished chunks to the disk with os.fsync
+            [chunks]; 0 never does. Chunks reach the operating system at once regardless, which
+            is all a killed process needs; fsync also guards against power loss.
 
         :raises FileExistsError: `path` already exists; an existing bag is never overwritten.
-        :raises ValueError: bad `chunk_size` or `compression`.
+        :raises ValueError: bad `chunk_size`, `compression` or `fsync_every`.
         """
         if compression not in _COMPRESSIONS:
             raise ValueError(f'compression must be one of {sorted(_COMPRESSIONS)}, '
                              f'not {compression!r}')
         if not isinstance(chunk_size, int) or chunk_size < 1:
             raise ValueError(f'chunk_size must be a positive number of bytes, not {chunk_size!r}')
+        if not isinstance(fsync_every, int) or fsync_every < 0:
+            raise ValueError(f'fsync_every must be a number of chunks >= 0, not {fsync_every!r}')
         self._path = os.path.abspath(os.fspath(path))
         name = os.path.basename(self._path)
         self._file_name = f'{name}_0.mcap'
@@ -297,15 +321,26 @@ class BagWriter:
         self._closed = False
         self._writing = False
         self._close_pending = False
+        self._error = None
+        self._fsync_every = fsync_every
+        self._chunks_flushed = 0
         self._stream = open(os.path.join(self._path, self._file_name), 'xb')
         self._writer = Writer(
             self._stream, chunk_size=chunk_size, compression=_COMPRESSIONS[compression])
         self._writer.start(profile='ros2', library=_LIBRARY)
+        # The mcap Writer writes to the stream only when it finishes a chunk (records outside
+        # chunks aside), so a moved stream position means a finished chunk to flush.
+        self._flushed_at = self._stream.tell()
 
     @property
     def path(self):
         """Return the bag directory (an absolute path)."""
         return self._path
+
+    @property
+    def error(self):
+        """Return the BagWriteError that closed the bag, or None."""
+        return self._error
 
     def add_topic(self, name, type_name, qos):
         """
@@ -320,33 +355,61 @@ class BagWriter:
         :raises ValueError: the topic is already registered, or the type name is malformed.
         :raises LookupError: the message definition is not installed.
         :raises RuntimeError: the bag is closed.
+        :raises BagWriteError: the file could not be written.
         """
         if not _TOPIC_TYPE_NAME.match(type_name):
             raise ValueError(f'topic type must be pkg/msg/Type, not {type_name!r}')
         definition = message_definition(type_name)
+        return self._add_channel(name, type_name, 'ros2msg', definition.encode(), 'cdr', {
+            # Exactly the string rosbag2's MCAP plugin stores (yaml-cpp adds no final
+            # newline); metadata.yaml holds the same profiles as a YAML list.
+            'offered_qos_profiles': _dump_yaml([qos.to_rosbag2()]).rstrip('\n'),
+            'topic_type_hash': '',
+        })
+
+    def copy_topic(self, schema, channel):
+        """
+        Register a topic as another rosbag2 MCAP file holds it, e.g. to rebuild a damaged bag.
+
+        Schema and channel metadata are copied byte for byte: rosbags only hands out messages
+        whose QoS strings in the MCAP channel and in metadata.yaml agree, and metadata.yaml gets
+        the profiles parsed from that very string.
+
+        :param schema: The topic's mcap.records.Schema; its name is the type, 'pkg/msg/Type'.
+        :param channel: The topic's mcap.records.Channel, with rosbag2's metadata keys.
+
+        :returns: The MCAP channel id of the topic in this bag.
+
+        :raises ValueError: the topic is already registered.
+        :raises KeyError: the channel has no 'offered_qos_profiles' metadata.
+        :raises RuntimeError: the bag is closed.
+        :raises BagWriteError: the file could not be written.
+        """
+        return self._add_channel(channel.topic, schema.name, schema.encoding, schema.data,
+                                 channel.message_encoding, channel.metadata)
+
+    def _add_channel(self, name, type_name, schema_encoding, schema_data, message_encoding,
+                     metadata):
         with self._lock:
             self._check_open()
             if name in self._topics:
                 raise ValueError(f'topic {name} is already in bag {self._path}')
-            if type_name not in self._schema_ids:
-                self._schema_ids[type_name] = self._writer.register_schema(
-                    name=type_name, encoding='ros2msg', data=definition.encode())
-            channel_id = self._writer.register_channel(
-                topic=name,
-                message_encoding='cdr',
-                schema_id=self._schema_ids[type_name],
-                metadata={
-                    # Exactly the string rosbag2's MCAP plugin stores (yaml-cpp adds no final
-                    # newline); metadata.yaml holds the same profiles as a YAML list.
-                    'offered_qos_profiles': _dump_yaml([qos.to_rosbag2()]).rstrip('\n'),
-                    'topic_type_hash': '',
-                })
-            self._topics[name] = _Topic(name, type_name, qos, channel_id)
+            profiles = yaml.safe_load(metadata['offered_qos_profiles'])
+            with self._storing():
+                if type_name not in self._schema_ids:
+                    self._schema_ids[type_name] = self._writer.register_schema(
+                        name=type_name, encoding=schema_encoding, data=schema_data)
+                channel_id = self._writer.register_channel(
+                    topic=name, message_encoding=message_encoding,
+                    schema_id=self._schema_ids[type_name], metadata=metadata)
+                self._hand_over_chunk()  # registering can finish a chunk too
+            self._topics[name] = _Topic(name, type_name, profiles,
+                                        metadata.get('topic_type_hash', ''), channel_id)
             return channel_id
 
-    def write(self, topic, cdr_bytes, log_time_ns, publish_time_ns=None):
+    def write(self, topic, cdr_bytes, log_time_ns, publish_time_ns=None, sequence=None):
         """
-        Append one serialised message.
+        Append one serialised message; hand the chunk it completes, if any, to the OS.
 
         :param topic: A registered topic name.
         :param cdr_bytes: The message as CDR, encapsulation header included (raw subscription
@@ -354,10 +417,14 @@ class BagWriter:
             uninitialised padding bytes).
         :param log_time_ns: Receive time [ns]; rosbag2's time stamp for ordering and playback.
         :param publish_time_ns: Send time [ns]; defaults to `log_time_ns`.
+        :param sequence: MCAP sequence number; defaults to the topic's message count so far,
+            which stands in for the publisher's sequence number rosbag2 stores (a raw rclpy
+            subscription does not hand it over).
 
         :raises KeyError: the topic is not registered.
         :raises ValueError: a negative time stamp.
         :raises RuntimeError: the bag is closed.
+        :raises BagWriteError: the file could not be written; the bag is closed.
         """
         if publish_time_ns is None:
             publish_time_ns = log_time_ns
@@ -371,15 +438,15 @@ class BagWriter:
                 raise KeyError(f'topic {topic} was not added to bag {self._path}') from None
             self._writing = True
             try:
-                self._writer.add_message(
-                    channel_id=entry.channel_id,
-                    log_time=log_time_ns,
-                    data=cdr_bytes,
-                    publish_time=publish_time_ns,
-                    # Stands in for the publisher's sequence number, which rosbag2 stores but a
-                    # raw rclpy subscription does not hand over.
-                    sequence=entry.message_count,
-                )
+                with self._storing():
+                    self._writer.add_message(
+                        channel_id=entry.channel_id,
+                        log_time=log_time_ns,
+                        data=cdr_bytes,
+                        publish_time=publish_time_ns,
+                        sequence=entry.message_count if sequence is None else sequence,
+                    )
+                    self._hand_over_chunk()
                 entry.message_count += 1
                 self._start_ns = min(self._start_ns, log_time_ns)
                 self._end_ns = max(self._end_ns, log_time_ns)
@@ -387,6 +454,23 @@ class BagWriter:
                 self._writing = False
                 if self._close_pending:
                     self._finish()
+
+    def flush(self):
+        """
+        End the chunk being filled early and hand it to the operating system.
+
+        Bounds what a killed process loses to what arrived since the last call (or since the
+        last full chunk). Every chunk costs a little compression and a chunk index entry; a
+        call with nothing new to write costs nothing.
+
+        :raises RuntimeError: the bag is closed.
+        :raises BagWriteError: the file could not be written; the bag is closed.
+        """
+        with self._lock:
+            self._check_open()
+            with self._storing():
+                self._writer.flush()  # finishes a chunk that holds messages, flushes the stream
+                self._hand_over_chunk()
 
     def message_count(self, topic):
         """Return the number of messages written so far on `topic`."""
@@ -420,23 +504,51 @@ class BagWriter:
         if self._closed or self._close_pending:
             raise RuntimeError(f'bag {self._path} is closed')
 
+    @contextlib.contextmanager
+    def _storing(self):
+        """Turn an OSError of the bag's files into BagWriteError, closing the bag for good."""
+        try:
+            yield
+        except OSError as error:
+            self._closed = True
+            self._close_pending = False
+            self._error = BagWriteError(f'cannot write bag {self._path}: {error}')
+            try:
+                self._stream.close()
+            except OSError:
+                pass  # the buffered bytes meet the same error; close() frees the file anyway
+            raise self._error from error
+
+    def _hand_over_chunk(self):
+        """Flush a chunk the mcap Writer has just finished to the OS; fsync if it is due."""
+        position = self._stream.tell()
+        if position == self._flushed_at:
+            return
+        self._stream.flush()
+        self._flushed_at = position
+        self._chunks_flushed += 1
+        if self._fsync_every and self._chunks_flushed % self._fsync_every == 0:
+            os.fsync(self._stream.fileno())
+
     def _finish(self):
         # Marked closed first: whatever fails below, a second close() must not retry on a
         # half-finished file.
         self._closed = True
         self._close_pending = False
         info = self._metadata()
-        try:
-            # rosbag2 stores its metadata in the MCAP file too, so the file alone is complete.
-            self._writer.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(info)})
-            self._writer.finish()
-        finally:
-            self._stream.close()
-        temporary = os.path.join(self._path, _METADATA_FILE + '.tmp')
-        with open(temporary, 'w', encoding='utf-8') as stream:
-            stream.write(_dump_yaml({'rosbag2_bagfile_information': info}))
-        # Atomic, so a reader never sees a truncated metadata.yaml.
-        os.replace(temporary, os.path.join(self._path, _METADATA_FILE))
+        with self._storing():
+            try:
+                # rosbag2 stores its metadata in the MCAP file too, so the file alone is
+                # complete.
+                self._writer.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(info)})
+                self._writer.finish()
+            finally:
+                self._stream.close()
+            temporary = os.path.join(self._path, _METADATA_FILE + '.tmp')
+            with open(temporary, 'w', encoding='utf-8') as stream:
+                stream.write(_dump_yaml({'rosbag2_bagfile_information': info}))
+            # Atomic, so a reader never sees a truncated metadata.yaml.
+            os.replace(temporary, os.path.join(self._path, _METADATA_FILE))
 
     def _metadata(self):
         count = sum(topic.message_count for topic in self._topics.values())
@@ -454,8 +566,8 @@ class BagWriter:
                         'name': topic.name,
                         'type': topic.type_name,
                         'serialization_format': 'cdr',
-                        'offered_qos_profiles': [topic.qos.to_rosbag2()],
-                        'type_description_hash': '',
+                        'offered_qos_profiles': topic.offered_qos_profiles,
+                        'type_description_hash': topic.type_description_hash,
                     },
                     'message_count': topic.message_count,
                 }

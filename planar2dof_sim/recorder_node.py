@@ -23,6 +23,33 @@ bag stores the table's QoS as the offered profile, so a replay reaches the same 
 Once every subscription exists it logs ``recorder ready: <bag path>``; it publishes nothing.
 On SIGINT or SIGTERM it takes what its subscriptions still hold, finishes the bag and exits
 with status 0. Bad parameters are one error line and exit status 2, before any bag exists.
+
+SIGKILL (or a crash) leaves the MCAP file without summary and metadata.yaml; ``bag_repair
+<bag path>`` rebuilds a complete bag from it. Every chunk is handed to the operating system as
+it is finished, and a timer ends the chunk being filled every ``flush_interval`` [s] of wall
+time. Lost are at most the messages received in the last ``flush_interval`` or the last
+``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most a
+history depth (100 for the streamed topics) delivered but not taken yet, and as many the
+publisher had not delivered yet. Measured (test_recorder_faults.py, 2 CPUs shared with other
+test runs), two topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost
+per topic with the defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and
+no timer flush (bound 26 + 400); without the timer nothing was recoverable (no chunk was
+complete).
+
+A write error (a full disk, a file size limit) ends the recording: one error line naming the
+bag and the OS error, exit status 3. The complete chunks written before it stay readable by a
+non-seeking MCAP reader, and ``bag_repair`` makes a complete bag of them (it must: there is no
+summary and no metadata.yaml).
+
+Memory stays bounded: 50 000 messages of 1 KiB raise the peak RSS by 3 to 6 MiB over the
+73 MiB of the ready recorder. Throughput is what drops messages: a message costs about 110 µs
+of CPU in the recorder's Python thread (mostly rclpy's executor and the mcap writer), and a
+subscription history overflows, dropping the oldest, once the recorder falls behind by a
+history depth (100 ms at 1 kHz). Four topics at about 1 kHz each lost none of 50 000 in 38
+of 41 runs beside other test runs (one lost the first 1312 messages of one topic, as if
+matched late; two were not analysed); with two CPU-bound processes added to the 2 CPUs, 2
+runs of 3 lost 16 and 328 a topic. One publisher flat out (40 000 to 60 000 messages/s of
+1 KiB) lost 38 to 54 %.
 """
 
 import functools
@@ -34,6 +61,8 @@ import time
 
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
+from rclpy.clock import Clock
+from rclpy.clock import ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -43,12 +72,23 @@ from .params import ParameterError
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
 EXIT_BAD_PARAMETER = 2
 
+#: Exit status after a write error: the bag is incomplete (see ``bag_repair``).
+EXIT_WRITE_ERROR = 3
+
 #: Start of the info line logged once every subscription exists; the launcher waits for it.
 READY = 'recorder ready:'
 
 #: Accepted MCAP chunk sizes [bytes]: below 4 KiB chunk overhead dominates, above 1 GB a
 #: crash loses too much and readers must hold a whole chunk in memory.
 CHUNK_SIZE_RANGE = (4096, 1_000_000_000)
+
+#: Accepted flush intervals [s of wall time]: below 10 ms the executor would mostly end
+#: near-empty chunks (each costs a chunk index entry and a compression call); above an hour
+#: the chunk size alone bounds what a crash loses.
+FLUSH_INTERVAL_RANGE = (0.01, 3600.0)
+
+#: Default flush interval [s of wall time]: at 1 kHz per topic, 500 messages a crash may lose.
+FLUSH_INTERVAL_DEFAULT = 0.5
 
 #: Chunk compressions, with the Python module each one needs (None: built in).
 COMPRESSIONS = {'zstd': 'zstandard', 'lz4': 'lz4', 'none': None}
@@ -70,6 +110,11 @@ def _is_int(value):
     return isinstance(value, int) and not isinstance(value, bool)
 
 
+def _is_real(value):
+    # `flush_interval:=1` arrives as an int; it means 1.0 s.
+    return _is_int(value) or isinstance(value, float)
+
+
 def _refuse(name, value, right_type, constraint):
     """Return the ParameterError for a refused value, worded as params.py words them."""
     problem = 'out of range' if right_type else 'of the wrong type'
@@ -89,6 +134,10 @@ class Recorder(Node):
       topics (``/jointN/reaction``) the table holds.
     - ``chunk_size`` (int, 4096 … 1e9 bytes, default 1048576): MCAP chunk size.
     - ``compression`` ('zstd', 'lz4' or 'none', default 'zstd'): chunk compression.
+    - ``flush_interval`` (float, 0.01 … 3600 s of wall time, default 0.5): the chunk being
+      filled is ended and handed to the OS this often, which bounds what SIGKILL loses.
+    - ``fsync_every`` (int >= 0 chunks, default 0 = never): also force every this many
+      finished chunks to the disk, against power loss (SIGKILL needs no fsync).
 
     :raises planar2dof_sim.params.ParameterError: a parameter is invalid or the bag exists;
         the error has been logged and the node destroyed.
@@ -99,7 +148,7 @@ class Recorder(Node):
         super().__init__('recorder', **kwargs)
         self._bag = None
         self._closed = False
-        self._recorded = []  # (topic, subscription), in parameter order
+        self._recorded = {}  # name: (topic, subscription), in parameter order
         try:
             self._start()
         except Exception as error:
@@ -156,13 +205,26 @@ class Recorder(Node):
             raise ParameterError(f'compression = {compression!r} needs the Python module '
                                  f'{module!r}, which is not installed; use one of '
                                  + ', '.join(map(repr, COMPRESSIONS)))
+        low, high = FLUSH_INTERVAL_RANGE
+        flush_interval = self._declare('flush_interval', FLUSH_INTERVAL_DEFAULT,
+                                       'wall time between forced ends of the chunk being '
+                                       'filled [s]', f'a number in {low} … {high}')
+        if not _is_real(flush_interval) or not low <= flush_interval <= high:
+            raise _refuse('flush_interval', flush_interval, _is_real(flush_interval),
+                          f'a number in {low} … {high} [s]')
+        fsync_every = self._declare('fsync_every', 0, 'fsync every this many chunks [chunks] '
+                                    '(0: never)', 'an integer >= 0')
+        if not _is_int(fsync_every) or fsync_every < 0:
+            raise _refuse('fsync_every', fsync_every, _is_int(fsync_every),
+                          'an integer >= 0 [chunks]')
 
         topics = [table[name] for name in names]
         for topic in topics:
             # Fails on a missing .msg file before the bag directory exists, not after.
             bag.message_definition(topic.type_name)
         try:
-            self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression)
+            self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression,
+                                      fsync_every=fsync_every)
         except OSError as error:
             # FileExistsError also comes from a parent that is a file, not a directory.
             if isinstance(error, FileExistsError) and os.path.lexists(bag_path):
@@ -173,14 +235,33 @@ class Recorder(Node):
             self._bag.add_topic(topic.name, topic.type_name,
                                 bag.QosDescription.from_rclpy(topic.qos))
             subscription = self.create_subscription(
-                topic.type, topic.name, functools.partial(self._write, topic.name),
+                topic.type, topic.name, functools.partial(self._receive, topic.name),
                 topic.qos, raw=True)
-            self._recorded.append((topic, subscription))
+            self._recorded[topic.name] = (topic, subscription)
+        # Wall time, also when the node runs on sim time: the bound is on what a crash loses.
+        self.create_timer(flush_interval, self._bag.flush,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @property
     def bag_path(self):
         """Return the bag directory (an absolute path)."""
         return self._bag.path
+
+    @property
+    def write_error(self):
+        """Return the planar2dof_sim.bag.BagWriteError that ended the recording, or None."""
+        return self._bag.error
+
+    def _receive(self, topic, cdr_bytes):
+        """
+        Write the message the executor took, then those queued behind it on its topic.
+
+        Taking them here costs about 10 µs each, a round of rclpy's executor for each one 150
+        to 500 µs (measured): a backlog is worked off before the history overflows. Against a
+        publisher flat out, this kept 46 to 62 % of the messages instead of 9 to 14 %.
+        """
+        self._write(topic, cdr_bytes)
+        self._take_pending(*self._recorded[topic])
 
     def _write(self, topic, cdr_bytes):
         now_ns = time.time_ns()
@@ -188,25 +269,32 @@ class Recorder(Node):
 
     def counts(self):
         """Return {topic: messages written so far}, topics in parameter order."""
-        return {topic.name: self._bag.message_count(topic.name) for topic, _ in self._recorded}
+        return {name: self._bag.message_count(name) for name in self._recorded}
+
+    def _take_pending(self, topic, subscription):
+        """
+        Write what a subscription holds but the executor has not taken yet.
+
+        At most a history depth of messages can wait, which also bounds the loop against a
+        publisher that keeps sending. Their log time is the time they are taken here.
+        """
+        with subscription.handle:
+            for _ in range(topic.qos.depth):
+                taken = subscription.handle.take_message(subscription.msg_type, True)
+                if taken is None:
+                    break
+                self._write(topic.name, taken[0])
 
     def _drain(self):
         """
-        Write what the subscriptions hold but the executor has not taken yet.
+        Write what every subscription still holds (see :meth:`_take_pending`).
 
         A signal stops the executor at once; messages DDS had already delivered (and
-        acknowledged) to this node would be lost with the node. At most a history depth of
-        them can wait per topic, which also bounds the loop against a publisher that keeps
-        sending. Their log time is the time they are taken here.
+        acknowledged) to this node would be lost with the node.
         """
-        for topic, subscription in self._recorded:
+        for topic, subscription in self._recorded.values():
             try:
-                with subscription.handle:
-                    for _ in range(topic.qos.depth):
-                        taken = subscription.handle.take_message(subscription.msg_type, True)
-                        if taken is None:
-                            break
-                        self._write(topic.name, taken[0])
+                self._take_pending(topic, subscription)
             except RuntimeError as error:
                 # rclpy's InvalidHandle and RCLError: the bag is closed regardless, so what
                 # was recorded stays readable.
@@ -218,16 +306,24 @@ class Recorder(Node):
         Finish the bag: take pending messages (see :meth:`_drain`), then close it.
 
         Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log, so the
-        caller can log after destroying the node: see :func:`main`.
+        caller can log after destroying the node: see :func:`main`. After a write error (see
+        :attr:`write_error`, also for one while closing) the bag is left as it is.
 
-        :returns: The summary line, ``recorded <total> messages: {topic: count, …} to <path>``.
+        :returns: The summary line, ``recorded <total> messages: {topic: count, …} to <path>``,
+            or after a write error ``took <total> messages: {…} before the write error``.
         """
         if not self._closed:
             self._closed = True
-            self._drain()
-            self._bag.close()
+            try:
+                if self.write_error is None:
+                    self._drain()
+                    self._bag.close()
+            except bag.BagWriteError:
+                pass  # the bag keeps it: write_error
         counts = self.counts()
         listing = ', '.join(f'{name}: {count}' for name, count in counts.items())
+        if self.write_error is not None:
+            return f'took {sum(counts.values())} messages: {{{listing}}} before the write error'
         return f'recorded {sum(counts.values())} messages: {{{listing}}} to {self._bag.path}'
 
 
@@ -252,9 +348,10 @@ def spin(node):
 
 def main(args=None):
     """
-    Run the recorder until SIGINT or SIGTERM; return the exit status.
+    Run the recorder until SIGINT, SIGTERM or a write error; return the exit status.
 
-    :returns: 0 after a signal (bag finished), 2 for invalid parameters.
+    :returns: 0 after a signal (bag finished), 2 for invalid parameters, 3 after a write error
+        (bag incomplete).
     """
     # Python's SIGINT handler would raise KeyboardInterrupt wherever the main thread is,
     # possibly in the middle of a bag write. Without it SIGINT takes SIGTERM's path: rclpy's
@@ -268,6 +365,8 @@ def main(args=None):
         spin(node)
     except ParameterError:
         status = EXIT_BAD_PARAMETER  # already logged by Recorder
+    except bag.BagWriteError:
+        pass  # from a callback; the node keeps it and it is logged below
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:
@@ -282,6 +381,11 @@ def main(args=None):
             node.destroy_node()
             # Logged once the node and its /rosout publisher are gone: after a signal the
             # context is shut down, and a /rosout publish would fail with an extra rcl error.
+            if node.write_error is not None:
+                status = EXIT_WRITE_ERROR
+                node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
+                                        f'{node.bag_path} rebuilds the bag from what was '
+                                        'written')
             node.get_logger().info(summary)
         rclpy.try_shutdown()
     return status
