@@ -147,8 +147,9 @@ class StepReply:
 
     The plant sends a step again when an answer is late, so a step seen again gets the
     same message again and never recomputes it (a PID would integrate twice). Nothing is
-    sent until the publisher has its required subscribers: the plant's re-send brings the
-    step back once they have matched.
+    sent until the publisher has had its required subscribers once (start-up: the plant's
+    re-send brings the step back once they have matched); after that a subscriber that
+    dies does not silence the answers the others still need.
 
     :param publisher: rclpy publisher of the answers
     :param required_subscribers: subscriber count to wait for before answering
@@ -167,7 +168,8 @@ class StepReply:
 
         :return: whether a message was published
         """
-        if self.publisher.get_subscription_count() < self.required_subscribers:
+        if not self.published and (
+                self.publisher.get_subscription_count() < self.required_subscribers):
             return False
         if step != self.last_step:
             self._message = make_message(step)

@@ -131,7 +131,10 @@ class JointPid(Node):
         if (step not in self.states or step not in self.setpoints
                 or step < self.reply.last_step):
             return
+        first = not self.reply.published
         if self.reply.answer(step, self._command):
+            if first:
+                self.get_logger().info(f'pid {self.joint}: answering')
             self.states = {k: v for k, v in self.states.items() if k > step}
             self.setpoints = {k: v for k, v in self.setpoints.items() if k > step}
 

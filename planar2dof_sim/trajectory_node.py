@@ -73,7 +73,9 @@ class Trajectory(Node):
         return message
 
     def _on_clock(self, msg):
-        self.reply.answer(interface.stamp_step(msg.clock, self.dt), self._setpoint)
+        first = not self.reply.published
+        if self.reply.answer(interface.stamp_step(msg.clock, self.dt), self._setpoint) and first:
+            self.get_logger().info('trajectory: streaming setpoints')
 
     def _setpoint(self, step):
         message = JointTrajectory(joint_names=self.joint_names,

@@ -113,7 +113,10 @@ def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
 def kill_pid2_and_restart(after):
     """Return a fault: SIGKILL pid2, wait for the plant to report it, restart after ``after``."""
     def fault(processes, common, env, logs):
-        time.sleep(0.5)  # let the loop run a little before the fault
+        for name, line in (('trajectory', 'streaming setpoints'), ('pid1', 'answering'),
+                           ('pid2', 'answering')):
+            wait_for_line(logs, name, line, processes[name])  # the loop runs, then the fault
+        time.sleep(0.2)
         os.killpg(processes['pid2'].pid, signal.SIGKILL)
         processes['pid2'].wait()
         wait_for_line(logs, 'plant', 'no command from joint2', processes['plant'])
