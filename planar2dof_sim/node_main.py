@@ -24,6 +24,7 @@ import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 
 
 #: Longest single wait of the executor [s] (see :func:`bounded_spin`).
@@ -50,7 +51,18 @@ class Throttle:
         return True
 
 
-def bounded_spin(node):
+def make_executor():
+    """
+    Return the executor every node of the set spins in: rclpy's EventsExecutor.
+
+    It dispatches each ready callback from C++ events instead of rebuilding a wait set per
+    callback as the default SingleThreadedExecutor does, which is most of a lockstep step's
+    cost in Python (see README, Performance).
+    """
+    return EventsExecutor()
+
+
+def bounded_spin(node, until=None):
     """
     Spin like rclpy.spin, but never wait longer than SPIN_WAKE_PERIOD at a time.
 
@@ -58,11 +70,14 @@ def bounded_spin(node):
     contexts down. An executor woken in between finds the context still valid and starts a
     new, unbounded wait that nothing ends: the process hangs (seen by the recorder's tests
     under CPU load, a few signals in a hundred). A bounded wait sees the shut-down context.
+
+    :param node: the node to spin
+    :param until: optional callable; spinning also ends once it returns True
     """
-    executor = rclpy.get_global_executor()
+    executor = make_executor()
     executor.add_node(node)
     try:
-        while executor.context.ok():
+        while executor.context.ok() and not (until is not None and until()):
             executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD)
     finally:
         executor.remove_node(node)

@@ -28,7 +28,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, WrenchStamped
 import numpy as np
-import rclpy
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -39,7 +38,7 @@ from . import closed_loop, interface, params
 from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
-from .node_main import run, SPIN_WAKE_PERIOD, Throttle
+from .node_main import bounded_spin, run, Throttle
 from .ros_params import NodeParameters
 
 #: Wall time without an answer after which the plant sends the current step again [s].
@@ -80,6 +79,7 @@ class Plant(Node):
         self._step_started = time.monotonic()
         self._resend_timer = None
         self._realtime_timer = None
+        self.period_clock = PeriodStatistics(self.n_steps)
         self.get_logger().info(
             f'plant: {self.chain.n_links} links, mode {self.values["plant.mode"]}, '
             f'control period {self.dt * 1e3:g} ms, run {self.values["run_duration"]:g} s, '
@@ -144,6 +144,7 @@ class Plant(Node):
             self.applied = self.gate.take()
         else:
             now = time.monotonic()
+            self.period_clock.tick(now)
             self.applied = self.gate.hold(now)
             self._watch(self.gate.silent(now, since=self._run_started),
                         'applying the safe torque '
@@ -222,6 +223,8 @@ class Plant(Node):
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
                                f'messages per topic, {self.marker_arrays} marker arrays')
+        if self.values['plant.mode'] == 'realtime':
+            self.get_logger().info(f'plant: {self.period_clock.summary(self.dt)}')
 
     def flush(self, timeout=2.0):
         """Wait until every subscriber acknowledged what was published (reliable QoS) [s]."""
@@ -273,6 +276,43 @@ class Plant(Node):
         return ''
 
 
+class PeriodStatistics:
+    """
+    Wall-clock start of every realtime step, for the achieved period and its jitter.
+
+    :param capacity: most steps a run has (preallocated: nothing is allocated per step)
+    """
+
+    def __init__(self, capacity):
+        self._starts = np.empty(capacity + 1)
+        self.count = 0
+
+    def tick(self, now):
+        """Note the start of one step at monotonic time ``now`` [s]."""
+        if self.count < self._starts.size:
+            self._starts[self.count] = now
+            self.count += 1
+
+    def periods(self):
+        """Return the wall time between consecutive step starts [s]."""
+        return np.diff(self._starts[:self.count])
+
+    def summary(self, period):
+        """
+        Return one line: achieved rate, period p50 / p99 and the share within ±10 %.
+
+        :param period: the control period the timer aims at [s]
+        """
+        periods = self.periods()
+        if periods.size == 0:
+            return 'realtime periods: none measured'
+        p50, p99 = np.percentile(periods, [50, 99])
+        within = np.mean(np.abs(periods - period) <= 0.1 * period) * 100.0
+        return (f'realtime periods: {periods.size} measured, rate {1.0 / periods.mean():.1f} Hz, '
+                f'p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, {within:.1f} % within '
+                f'±10 % of {period * 1e3:g} ms')
+
+
 def _matrix(rows, labels):
     """Return a 2-D array as a Float64MultiArray with a row-major layout."""
     n_rows, n_cols = rows.shape
@@ -284,8 +324,7 @@ def _matrix(rows, labels):
 
 def spin_until_done(node):
     """Spin the plant until its run is complete; return its exit status."""
-    while rclpy.ok() and not node.done:
-        rclpy.spin_once(node, timeout_sec=SPIN_WAKE_PERIOD)
+    bounded_spin(node, until=lambda: node.done)
     if node.done:  # not after a signal: the context is gone then
         node.flush()
     return node.exit_code

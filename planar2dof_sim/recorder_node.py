@@ -65,12 +65,21 @@ from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 
 from . import bag, interface
+from .node_main import bounded_spin
 from .params import ParameterError
 
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
 EXIT_BAD_PARAMETER = 2
+
+#: Accepted subscription history depths [messages]: a depth is memory held per topic only
+#: while the recorder is behind; above a million one topic could hold gigabytes.
+HISTORY_DEPTH_RANGE = (1, 1_000_000)
+
+#: Default subscription history depth [messages]: 10 s of a 1 kHz topic.
+HISTORY_DEPTH_DEFAULT = 10_000
 
 #: Exit status after a write error: the bag is incomplete (see ``bag_repair``).
 EXIT_WRITE_ERROR = 3
@@ -92,10 +101,6 @@ FLUSH_INTERVAL_DEFAULT = 0.5
 
 #: Chunk compressions, with the Python module each one needs (None: built in).
 COMPRESSIONS = {'zstd': 'zstandard', 'lz4': 'lz4', 'none': None}
-
-#: Longest wait of the executor [s], so a shut-down context is noticed in that time at the
-#: latest (see :func:`spin`).
-SPIN_WAKE_PERIOD_S = 0.1
 
 
 def _descriptor(description, constraints):
@@ -138,6 +143,10 @@ class Recorder(Node):
       filled is ended and handed to the OS this often, which bounds what SIGKILL loses.
     - ``fsync_every`` (int >= 0 chunks, default 0 = never): also force every this many
       finished chunks to the disk, against power loss (SIGKILL needs no fsync).
+    - ``history_depth`` (int, 1 … 1e6 messages, default 10000): keep-last depth of every
+      subscription, what may wait for the recorder per topic while it is busy (10 s at
+      1 kHz); deeper than the publishers' 100 so that a recorder that falls behind for a
+      moment (CPU contention, a chunk compression) catches up instead of dropping.
 
     :raises planar2dof_sim.params.ParameterError: a parameter is invalid or the bag exists;
         the error has been logged and the node destroyed.
@@ -217,6 +226,13 @@ class Recorder(Node):
         if not _is_int(fsync_every) or fsync_every < 0:
             raise _refuse('fsync_every', fsync_every, _is_int(fsync_every),
                           'an integer >= 0 [chunks]')
+        low, high = HISTORY_DEPTH_RANGE
+        self._history_depth = self._declare(
+            'history_depth', HISTORY_DEPTH_DEFAULT, 'keep-last depth of every subscription '
+            '[messages]', f'an integer in {low} … {high}')
+        if not _is_int(self._history_depth) or not low <= self._history_depth <= high:
+            raise _refuse('history_depth', self._history_depth, _is_int(self._history_depth),
+                          f'an integer in {low} … {high} [messages]')
 
         topics = [table[name] for name in names]
         for topic in topics:
@@ -236,11 +252,16 @@ class Recorder(Node):
                                 bag.QosDescription.from_rclpy(topic.qos))
             subscription = self.create_subscription(
                 topic.type, topic.name, functools.partial(self._receive, topic.name),
-                topic.qos, raw=True)
+                self._subscription_qos(topic.qos), raw=True)
             self._recorded[topic.name] = (topic, subscription)
         # Wall time, also when the node runs on sim time: the bound is on what a crash loses.
         self.create_timer(flush_interval, self._bag.flush,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _subscription_qos(self, offered):
+        """Return the table's QoS with the recorder's own history depth (matching ignores it)."""
+        return QoSProfile(history=offered.history, depth=self._history_depth,
+                          reliability=offered.reliability, durability=offered.durability)
 
     @property
     def bag_path(self):
@@ -279,7 +300,7 @@ class Recorder(Node):
         publisher that keeps sending. Their log time is the time they are taken here.
         """
         with subscription.handle:
-            for _ in range(topic.qos.depth):
+            for _ in range(self._history_depth):
                 taken = subscription.handle.take_message(subscription.msg_type, True)
                 if taken is None:
                     break
@@ -327,25 +348,6 @@ class Recorder(Node):
         return f'recorded {sum(counts.values())} messages: {{{listing}}} to {self._bag.path}'
 
 
-def spin(node):
-    """
-    Spin the node like rclpy.spin, but with no wait longer than SPIN_WAKE_PERIOD_S.
-
-    On a signal, rclpy's (Jazzy) signal thread first wakes the executors and then shuts the
-    contexts down. An executor woken in between finds the context still valid and starts a
-    new, unbounded wait that nothing ends: the process hangs (seen here under CPU load, a
-    few signals in a hundred). A bounded wait sees the shut-down context and raises
-    ExternalShutdownException.
-    """
-    executor = rclpy.get_global_executor()
-    executor.add_node(node)
-    try:
-        while executor.context.ok():
-            executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD_S)
-    finally:
-        executor.remove_node(node)
-
-
 def main(args=None):
     """
     Run the recorder until SIGINT, SIGTERM or a write error; return the exit status.
@@ -362,7 +364,7 @@ def main(args=None):
     status = 0
     try:
         node = Recorder()
-        spin(node)
+        bounded_spin(node)
     except ParameterError:
         status = EXIT_BAD_PARAMETER  # already logged by Recorder
     except bag.BagWriteError:

@@ -64,7 +64,8 @@ start_recorder = test_recorder.start_recorder
 ros_domain = test_recorder.ros_domain
 
 #: Messages per topic DDS may hold at a SIGKILL [messages]: the recorder's subscription
-#: history (delivered, not taken yet) and the publisher's (not yet delivered), DEPTH each.
+#: history (delivered, not taken yet; the kill tests set history_depth to DEPTH) and the
+#: publisher's (not yet delivered), DEPTH each.
 DEPTH = interface.STREAM_QOS.depth
 CONTROL_PERIOD = 1e-3  # [s]: the simulation's 1 kHz steps
 KILL_TOPICS = ['/joint_states', '/effort_commands']
@@ -222,7 +223,7 @@ def test_sigkill_then_bag_repair_loses_at_most_the_bound(domain_id, parameters, 
     domain = ros_domain(domain_id)
     path = tmp_path / 'bag'
     recorder = start_recorder(domain_id, f'bag_path:={path}', f'topics:={KILL_TOPICS!r}',
-                              *parameters)
+                              f'history_depth:={DEPTH}', *parameters)
     recorder.wait_for_line('recorder ready:')
     publishers = _publishers(domain, KILL_TOPICS)
     sent = _publish_steps(publishers, KILL_STEPS, 1.0 / CONTROL_PERIOD)
@@ -304,20 +305,16 @@ def test_disk_full_exits_3_and_leaves_a_repairable_prefix(tmp_path, start_record
                 f'{taken - sum(bag.bag_message_counts(path).values())} taken but not written')
 
 
-@pytest.mark.skipif(os.environ.get('PLANAR2DOF_LOAD_TEST') != '1',
-                    reason='load test, 38 of 41 runs without a drop on a shared 2-core '
-                    'machine: PLANAR2DOF_LOAD_TEST=1 (bench/reliability.py)')
 def test_memory_stays_bounded_and_nothing_drops(tmp_path, start_recorder, ros_domain,
                                                 reliability):
     """
     50 000 messages of 1 KiB raise the recorder's peak RSS by < 25 MiB, and all are recorded.
 
     Kept in memory they would need over 50 MB; the writer holds one chunk (1 MiB, a few
-    copies of it while it is compressed) and DDS at most DEPTH messages per topic (0.4 MB),
-    so the bound leaves room for allocator noise and stays far below what retention costs.
-    Four topics at the simulation's 1 kHz each (about 3900 messages/s reached): each history
-    of DEPTH = 100 then covers a recorder stall of 100 ms. (A publisher flat out, 40 000
-    messages/s and more, outruns the recorder, which drops 38 to 54 %: see recorder_node.)
+    copies of it while it is compressed) and DDS what the recorder has not taken yet, up to
+    its history_depth per topic while it is behind; a recorder that keeps up holds almost
+    none, so the bound leaves room for allocator noise and stays far below what retention
+    costs. Four topics at the simulation's 1 kHz each (about 3900 messages/s reached).
     The peak (VmHWM) is read just before SIGINT, against the RSS once the recorder is ready
     and matched.
     """
