@@ -41,6 +41,9 @@ from .markers import ArmMarkers
 from .node_main import bounded_spin, run, Throttle
 from .ros_params import NodeParameters
 
+#: Words before the achieved step rate in the run-complete line (benchmarks read it).
+STEPS_PER_SECOND = 'control steps per wall-clock second'
+
 #: Wall time without an answer after which the plant sends the current step again [s].
 RESEND_PERIOD = 0.25
 
@@ -220,9 +223,12 @@ class Plant(Node):
             self._report()
         angles = ', '.join(f'{name} {math.degrees(a):.4f}°' for name, a in
                            zip(self.joint_names, self._last_outputs.joint_angles))
+        wall = time.monotonic() - self._run_started
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
-                               f'messages per topic, {self.marker_arrays} marker arrays')
+                               f'messages per topic, {self.marker_arrays} marker arrays; '
+                               f'{STEPS_PER_SECOND} {self.step / wall:.1f}, real-time factor '
+                               f'{self.step * self.dt / wall:.3f}')
         if self.values['plant.mode'] == 'realtime':
             self.get_logger().info(f'plant: {self.period_clock.summary(self.dt)}')
 

@@ -80,7 +80,7 @@ def start_pid(j, common, env, logs, name=None):
                                      f'joint_name:=joint{j}'] + common, env, logs)
 
 
-def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0):
+def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
@@ -88,17 +88,22 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0):
     :param during: callable(processes, common, env, logs) run once the plant has started
         the run (fault injection); it may add processes to the dict
     :param timeout: wall time the plant may take to finish the run [s]
+    :param record: start the recorder (and make the plant wait for it); the bag path
+        returned does not exist otherwise
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
     logs.mkdir()
     env = node_environment(domain_id)
-    common = ['-p', f'run_duration:={RUN_DURATION}', '-p', 'wait_for_recorder:=true'] + list(
-        extra)
-    processes = {'recorder': start('recorder', ['recorder', '--ros-args', '-p',
-                                                f'bag_path:={bag}'], env, logs)}
+    common = ['-p', f'run_duration:={RUN_DURATION}', '-p',
+              f'wait_for_recorder:={str(record).lower()}'] + list(extra)
+    processes = {}
+    if record:
+        processes['recorder'] = start('recorder', ['recorder', '--ros-args', '-p',
+                                                   f'bag_path:={bag}'], env, logs)
     try:
-        wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
+        if record:
+            wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
         processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
                                         env, logs)
         for j in (1, 2):

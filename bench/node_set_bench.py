@@ -1,0 +1,194 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node set as separate processes, measured: step rate, real-time factor, jitter, CPU.
+
+:usage: ``source scripts/env.sh && python bench/node_set_bench.py [--duration S]``
+
+Runs the installed plant, trajectory and two PIDs (and optionally the recorder) the way the
+tests do (test/node_set_runner.py), reads the plant's run-complete line (control steps per
+wall-clock second, real-time factor) and, in realtime mode, its period statistics line, and
+samples every process's CPU time from /proc while the run lasts. The realtime reference is
+a bare EventsExecutor timer at the control period in a process of its own: the jitter the
+executor itself allows on this machine. Prints figures, never asserts on time. Loopback
+discovery only, ROS_DOMAIN_ID 216 … 219.
+"""
+
+import argparse
+import os
+from pathlib import Path
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+from planar2dof_sim.plant_node import STEPS_PER_SECOND
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
+from node_set_runner import node_environment, run_node_set  # noqa: E402
+
+DOMAIN_LOCKSTEP, DOMAIN_RECORDED, DOMAIN_REALTIME, DOMAIN_TIMER = 216, 217, 218, 219
+CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_seconds(pid):
+    """Return the user + system CPU time of a process and its threads [s] (/proc)."""
+    with open(f'/proc/{pid}/stat') as stat:
+        fields = stat.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+
+
+class CpuSampler:
+    """
+    CPU time each process used from start() until it exited or stop() [s].
+
+    A process's last reading stays once it is gone, so the plant's own count survives its
+    exit at the end of the run.
+    """
+
+    def __init__(self, processes, period=0.05):
+        self.processes = processes
+        self.period = period
+        self.first, self.last = {}, {}
+        self.started = self.stopped = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+
+    def start(self):
+        """Take the first readings and sample on a thread until stop()."""
+        self.started = time.monotonic()
+        self._read(self.first)
+        self._thread.start()
+
+    def _read(self, into):
+        for name, process in list(self.processes.items()):
+            try:
+                into[name] = cpu_seconds(process.pid)
+            except (OSError, IndexError, ValueError):
+                pass  # exited: the last reading stands
+
+    def _sample(self):
+        while not self._stop.wait(self.period):
+            self._read(self.last)
+
+    def stop(self):
+        """End sampling; return {name: CPU share of one core over the run [%]}."""
+        self._stop.set()
+        self._thread.join()
+        self.stopped = time.monotonic()
+        wall = self.stopped - self.started
+        return {name: 100.0 * (self.last.get(name, start) - start) / wall
+                for name, start in self.first.items()}
+
+
+def run(mode='lockstep', duration=10.0, record=False, domain_id=DOMAIN_LOCKSTEP):
+    """
+    Run the node set once; return its figures.
+
+    :param mode: 'lockstep' or 'realtime'
+    :param duration: simulated time [s]
+    :param record: also run the recorder (every topic)
+    :return: dict: steps_per_second, real_time_factor, cpu_percent {node: % of one core},
+        periods (realtime: the plant's period statistics line), messages (recorded, if any)
+    :raises RuntimeError: a node failed or the plant did not complete the run
+    """
+    samplers = []
+
+    def sample(processes, _common, _env, _logs):
+        samplers.append(CpuSampler(processes))
+        samplers[0].start()
+
+    with tempfile.TemporaryDirectory(prefix='node_set_bench_') as tmp:
+        bag, codes, logs = run_node_set(
+            Path(tmp), domain_id, ['-p', f'run_duration:={duration}', '-p',
+                                   f'plant.mode:={mode}'],
+            during=sample, timeout=60.0 + 200.0 * duration, record=record)
+        cpu = samplers[0].stop() if samplers else {}
+        plant_log = (logs / 'plant.log').read_text()
+        if any(codes.values()) or 'run complete' not in plant_log:
+            raise RuntimeError(f'node set failed: exit codes {codes}\n{plant_log[-2000:]}')
+        figures = {'cpu_percent': cpu, 'codes': codes}
+        rate = re.search(STEPS_PER_SECOND + r' ([\d.]+), real-time factor ([\d.]+)', plant_log)
+        figures['steps_per_second'] = float(rate.group(1))
+        figures['real_time_factor'] = float(rate.group(2))
+        periods = re.search(r'realtime periods: .*', plant_log)
+        figures['periods'] = periods.group(0) if periods else None
+        if record:
+            summary = re.search(r'recorded (\d+) messages', (logs / 'recorder.log').read_text())
+            figures['messages'] = int(summary.group(1))
+    return figures
+
+
+TIMER_SCRIPT = '''
+import sys
+import time
+
+import rclpy
+from planar2dof_sim.node_main import make_executor
+from planar2dof_sim.plant_node import PeriodStatistics
+period, count = float(sys.argv[1]), int(sys.argv[2])
+rclpy.init()
+node = rclpy.create_node('timer_reference')
+clock = PeriodStatistics(count)
+node.create_timer(period, lambda: clock.tick(time.monotonic()))
+executor = make_executor()
+executor.add_node(node)
+while clock.count < count + 1:
+    executor.spin_once(timeout_sec=0.1)
+print(clock.summary(period))
+'''
+
+
+def timer_reference(period=1e-3, seconds=5.0, domain_id=DOMAIN_TIMER):
+    """
+    Return the period statistics line of a bare EventsExecutor timer (its own process).
+
+    :param period: timer period [s]
+    :param seconds: how long to measure [s]
+    """
+    count = int(round(seconds / period))
+    out = subprocess.run([sys.executable, '-c', TIMER_SCRIPT, str(period), str(count)],
+                         env=node_environment(domain_id), capture_output=True, text=True,
+                         timeout=60.0 + 3.0 * seconds, check=True).stdout
+    return out.splitlines()[0]
+
+
+def within_share(line):
+    """Return the share of periods within ±10 % [%] from a period statistics line."""
+    return float(re.search(r'([\d.]+) % within', line).group(1))
+
+
+def main():
+    """Print lockstep and realtime figures of the node set."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--duration', type=float, default=10.0, help='simulated time [s]')
+    args = parser.parse_args()
+    for name, kwargs in (('lockstep', {}),
+                         ('lockstep + recorder', {'record': True,
+                                                  'domain_id': DOMAIN_RECORDED}),
+                         ('realtime', {'mode': 'realtime', 'domain_id': DOMAIN_REALTIME})):
+        figures = run(duration=args.duration, **kwargs)
+        cpu = ', '.join(f'{node} {share:.0f} %' for node, share in figures['cpu_percent'].items())
+        print(f'{name}: {figures["steps_per_second"]:.0f} steps/s, real-time factor '
+              f'{figures["real_time_factor"]:.3f}; CPU {cpu}')
+        if figures['periods']:
+            print(f'  {figures["periods"]}')
+    print(f'bare EventsExecutor timer: {timer_reference()}')
+
+
+if __name__ == '__main__':
+    main()
