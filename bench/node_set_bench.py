@@ -39,7 +39,7 @@ import time
 from planar2dof_sim.plant_node import STEPS_PER_SECOND
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from node_set_runner import node_environment, run_node_set  # noqa: E402
+from node_set_runner import node_environment, run_node_set  # noqa: E402, I100
 
 DOMAIN_LOCKSTEP, DOMAIN_RECORDED, DOMAIN_REALTIME, DOMAIN_TIMER = 216, 217, 218, 219
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
@@ -133,7 +133,7 @@ def run(mode='lockstep', duration=10.0, record=False, domain_id=DOMAIN_LOCKSTEP)
     return figures
 
 
-TIMER_SCRIPT = '''
+TIMER_SCRIPT = """
 import sys
 import time
 
@@ -150,7 +150,7 @@ executor.add_node(node)
 while clock.count < count + 1:
     executor.spin_once(timeout_sec=0.1)
 print(clock.summary(period))
-'''
+"""
 
 
 def timer_reference(period=1e-3, seconds=5.0, domain_id=DOMAIN_TIMER):
