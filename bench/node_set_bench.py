@@ -27,7 +27,6 @@ discovery only, ROS_DOMAIN_ID 216 … 219.
 """
 
 import argparse
-import os
 from pathlib import Path
 import re
 import subprocess
@@ -40,16 +39,9 @@ from planar2dof_sim.plant_node import STEPS_PER_SECOND
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 from node_set_runner import node_environment, run_node_set  # noqa: E402, I100
+from recorder_throughput import cpu_seconds  # noqa: E402  (bench/, the script's folder)
 
 DOMAIN_LOCKSTEP, DOMAIN_RECORDED, DOMAIN_REALTIME, DOMAIN_TIMER = 216, 217, 218, 219
-CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
-
-
-def cpu_seconds(pid):
-    """Return the user + system CPU time of a process and its threads [s] (/proc)."""
-    with open(f'/proc/{pid}/stat') as stat:
-        fields = stat.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
 
 
 class CpuSampler:
@@ -77,7 +69,7 @@ class CpuSampler:
     def _read(self, into):
         for name, process in list(self.processes.items()):
             try:
-                into[name] = cpu_seconds(process.pid)
+                into[name] = cpu_seconds(process.pid)[0]
             except (OSError, IndexError, ValueError):
                 pass  # exited: the last reading stands
 
