@@ -1,0 +1,164 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The performance benchmark: five figures, each beside a reference measured in the same run.
+
+:usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
+
+1. Plant right-hand side [µs per evaluation]: the compiled flexible model against MuJoCo's
+   ``mj_forward`` of the equivalent model (bench/mujoco_reference.py).
+2. Offline maneuver [s of wall time for the paper's 10 s]: the fastest integrator method
+   that keeps the joint angles within 1e-5 rad of a tight-tolerance run, against the MuJoCo
+   model (RK4 at 100 µs) under the same PID and trajectory at 1 ms; the largest joint-angle
+   difference between the two models is printed too.
+3. Closed loop over DDS [control steps per s]: the lockstep node set (plant, trajectory,
+   two PIDs, separate processes) against an rclpy ping-pong between two processes with the
+   same messages, QoS and executor (bench/dds_pingpong.py); also its real-time factor.
+4. Realtime mode [share of periods within ±10 % of 1 ms]: the plant's timer in the running
+   node set against a bare timer of the same executor in an otherwise idle process; the
+   rate, p50 / p99 periods and CPU per node are printed beside.
+5. Recorder [messages per s with 0 drops]: the recorder alone against the rate the node
+   set produces when it is recorded (bench/recorder_throughput.py).
+
+Prints figures; never asserts on time (the machine is noisy: only the ratios of one run
+count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+
+import numpy as np
+from planar2dof_sim import closed_loop, params
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_core  # noqa: E402, I100  (the scripts beside this one)
+import dds_pingpong  # noqa: E402
+import mujoco_reference  # noqa: E402
+import node_set_bench  # noqa: E402
+import recorder_throughput  # noqa: E402
+
+#: Methods tried for the offline maneuver (METHOD or METHOD@max_step), fastest first wins.
+MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1.25e-4')
+
+
+class Table:
+    """Rows of figure, project, reference, ratio, target; printed at the end."""
+
+    def __init__(self):
+        self.rows = []
+        self.notes = []
+
+    def add(self, figure, project, reference, ratio, target):
+        """Add one row (numbers already formatted)."""
+        self.rows.append((figure, project, reference, ratio, target))
+        print(f'  {figure}: {project} vs {reference} → {ratio} (target {target})', flush=True)
+
+    def note(self, text):
+        """Add a line printed under the table."""
+        self.notes.append(text)
+        print(f'  {text}', flush=True)
+
+    def markdown(self):
+        """Return the table as Markdown (the README's Performance table)."""
+        lines = ['| figure | planar2dof_sim | reference | ratio | target |',
+                 '|---|---|---|---|---|']
+        lines += ['| ' + ' | '.join(row) + ' |' for row in self.rows]
+        return '\n'.join(lines + [''] + [f'- {note}' for note in self.notes])
+
+
+def offline(values, table):
+    """Figures 1 and 2: right-hand side and offline maneuver against MuJoCo."""
+    arm = mujoco_reference.build_model(values)
+    ours_us = bench_core.rhs_microseconds(values)[0]
+    mujoco_us = mujoco_reference.rhs_microseconds(arm)
+    table.add('1. right-hand side [µs/eval]', f'{ours_us:.2f}', f'{mujoco_us:.2f} (MuJoCo '
+              'mj_forward)', f'{ours_us / mujoco_us:.2f}', 'none set')
+    reference = bench_core.reference_values(values, 'compiled')
+    _, reference_q = bench_core.flexible_maneuver(reference)
+    best = None
+    for spec in MANEUVER_METHODS:
+        wall, q = bench_core.flexible_maneuver(bench_core.method_values(values, spec))
+        error = float(np.max(np.abs(q - reference_q)))
+        table.note(f'offline {spec}: {wall:.3f} s, max |Δθ| {error:.1e} rad against '
+                   f'{reference["integrator.method"]} rtol {reference["integrator.rtol"]:g}')
+        if error < bench_core.ANGLE_BOUND and (best is None or wall < best[1]):
+            best = (spec, wall, error, q)
+    mujoco_runs = [mujoco_reference.run_maneuver(values, arm) for _ in range(3)]
+    mujoco_wall = min(run[0] for run in mujoco_runs)
+    difference = float(np.max(np.abs(mujoco_runs[0][2] - reference_q)))
+    if best is None:
+        table.add('2. offline maneuver [s]', 'no method within 1e-5 rad', f'{mujoco_wall:.3f}',
+                  '-', '≤ 0.5')
+        return
+    spec, wall, error, _ = best
+    table.add(f'2. offline {values["run_duration"]:g} s maneuver [s]',
+              f'{wall:.3f} ({spec}, {error:.0e} rad)', f'{mujoco_wall:.3f} (MuJoCo RK4 100 µs)',
+              f'{wall / mujoco_wall:.2f}', '≤ 0.5')
+    table.note(f'MuJoCo and flexible model joint angles differ by at most {difference:.1e} rad')
+
+
+def closed_loop_over_dds(values, table):
+    """Figures 3 to 5: lockstep, realtime and recorder."""
+    duration = values['run_duration']
+    pingpong = dds_pingpong.round_trips_per_second('events')
+    lockstep = node_set_bench.run('lockstep', duration)
+    table.add('3. lockstep closed loop [steps/s]', f'{lockstep["steps_per_second"]:.0f}',
+              f'{pingpong:.0f} (ping-pong round trips/s)',
+              f'{lockstep["steps_per_second"] / pingpong:.2f}', '≥ 0.5')
+    table.add('3. lockstep real-time factor', f'{lockstep["real_time_factor"]:.2f}', '1',
+              f'{lockstep["real_time_factor"]:.2f}', '≥ 1')
+    cpu = ', '.join(f'{node} {share:.0f} %' for node, share in lockstep['cpu_percent'].items())
+    table.note(f'lockstep CPU per node (% of one core): {cpu}')
+
+    bare = node_set_bench.timer_reference()
+    realtime = node_set_bench.run('realtime', duration, domain_id=node_set_bench.DOMAIN_REALTIME)
+    share = node_set_bench.within_share(realtime['periods'])
+    table.add('4. realtime periods within ±10 % of 1 ms [%]', f'{share:.1f}',
+              f'{node_set_bench.within_share(bare):.1f} (bare EventsExecutor timer)',
+              f'{share / max(node_set_bench.within_share(bare), 1e-9):.2f}', '≥ 99 %')
+    table.note(f'realtime plant: {realtime["periods"]}')
+    table.note(f'bare timer: {bare}')
+    cpu = ', '.join(f'{node} {share:.0f} %' for node, share in realtime['cpu_percent'].items())
+    table.note(f'realtime CPU per node (% of one core): {cpu}')
+
+    recorded = node_set_bench.run('lockstep', duration, record=True,
+                                  domain_id=node_set_bench.DOMAIN_RECORDED)
+    wall = closed_loop.step_count(values) / recorded['steps_per_second']
+    produced = recorded['messages'] / wall
+    sustained, _ = recorder_throughput.max_sustained_rate(start=4000.0)
+    table.add('5. recorder [messages/s, 0 drops]', f'{sustained:.0f}',
+              f'{produced:.0f} (node set recorded, {recorded["steps_per_second"]:.0f} steps/s)',
+              f'{sustained / produced:.1f}', '≥ 5')
+
+
+def main():
+    """Run every figure and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--duration', type=float, default=10.0,
+                        help='simulated time of every run [s] (the paper: 10)')
+    args = parser.parse_args()
+    values = params.load(overrides={'run_duration': args.duration})
+    table = Table()
+    print('offline (one process, no DDS)', flush=True)
+    offline(values, table)
+    print('node set over DDS (separate processes)', flush=True)
+    closed_loop_over_dds(values, table)
+    print()
+    print(table.markdown())
+
+
+if __name__ == '__main__':
+    main()
