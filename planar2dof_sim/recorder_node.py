@@ -28,28 +28,28 @@ SIGKILL (or a crash) leaves the MCAP file without summary and metadata.yaml; ``b
 <bag path>`` rebuilds a complete bag from it. Every chunk is handed to the operating system as
 it is finished, and a timer ends the chunk being filled every ``flush_interval`` [s] of wall
 time. Lost are at most the messages received in the last ``flush_interval`` or the last
-``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most a
-history depth (100 for the streamed topics) delivered but not taken yet, and as many the
-publisher had not delivered yet. Measured (test_recorder_faults.py, 2 CPUs shared with other
-test runs), two topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost
-per topic with the defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and
-no timer flush (bound 26 + 400); without the timer nothing was recoverable (no chunk was
-complete).
+``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most
+``history_depth`` delivered but not taken yet (a recorder that keeps up holds almost none),
+and the publisher's depth (100 for the streamed topics) not delivered yet. Measured
+(test_recorder_faults.py, ``history_depth`` 100, 2 CPUs shared with other test runs), two
+topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost per topic with the
+defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and no timer flush
+(bound 26 + 400); without the timer nothing was recoverable (no chunk was complete).
 
 A write error (a full disk, a file size limit) ends the recording: one error line naming the
 bag and the OS error, exit status 3. The complete chunks written before it stay readable by a
 non-seeking MCAP reader, and ``bag_repair`` makes a complete bag of them (it must: there is no
 summary and no metadata.yaml).
 
-Memory stays bounded: 50 000 messages of 1 KiB raise the peak RSS by 3 to 6 MiB over the
-73 MiB of the ready recorder. Throughput is what drops messages: a message costs about 110 µs
-of CPU in the recorder's Python thread (mostly rclpy's executor and the mcap writer), and a
-subscription history overflows, dropping the oldest, once the recorder falls behind by a
-history depth (100 ms at 1 kHz). Four topics at about 1 kHz each lost none of 50 000 in 38
-of 41 runs beside other test runs (one lost the first 1312 messages of one topic, as if
-matched late; two were not analysed); with two CPU-bound processes added to the 2 CPUs, 2
-runs of 3 lost 16 and 328 a topic. One publisher flat out (40 000 to 60 000 messages/s of
-1 KiB) lost 38 to 54 %.
+Memory stays bounded: 50 000 messages of 1 KiB on four topics at about 3900 messages/s
+raise the peak RSS by 2.9 to 4.5 MiB over the 73 MiB of the ready recorder, none lost (6
+runs, 3 of them beside two CPU-bound processes on the 2 CPUs). What may wait in DDS is
+bounded by ``history_depth`` per topic, and only while the recorder is behind. Throughput
+(bench/recorder_throughput.py, the node set's 11 messages per step on 10 topics): the
+highest rate with 0 drops was 29 700 messages/s (about 2700 control steps/s), at 22 to 27 µs
+of CPU per message; the executor dispatches each message (rclpy's EventsExecutor, about
+7 µs) and the mcap writer takes 7 to 15 µs. Above that rate the recorder falls behind for
+good and, once a history is full, drops the oldest.
 """
 
 import functools
