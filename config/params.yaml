@@ -37,4 +37,4 @@
     run_duration: 10.0
     plant: {mode: lockstep, exit_when_done: true, command_timeout: 0.5, marker_period: 0.02}
     wait_for_recorder: false
-    integrator: {method: RK45, rtol: 1.0e-06, atol: 1.0e-09}
+    integrator: {method: DOPRI5, rtol: 1.0e-06, atol: 1.0e-09, max_step: 0.000125}

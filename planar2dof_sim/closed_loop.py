@@ -26,7 +26,8 @@ import math
 import numpy as np
 
 from .integrator import PlantIntegrator
-from .model.chain import SerialChain
+from .model.chain import (SerialChain, TOTAL_END_EFFECTOR, TOTAL_GRAVITY, TOTAL_KINETIC,
+                          TOTAL_SPRING)
 from .params import ModelParameters, pid_gains
 from .pid import PidController
 from .trajectory import JointTrajectory
@@ -63,7 +64,8 @@ def build_plant(values):
     """Return (chain, integrator, initial state) for the parameters."""
     chain = SerialChain.from_parameters(ModelParameters.from_values(values))
     integrator = PlantIntegrator(chain, values['integrator.method'],
-                                 values['integrator.rtol'], values['integrator.atol'])
+                                 values['integrator.rtol'], values['integrator.atol'],
+                                 values['integrator.max_step'])
     return chain, integrator, chain.initial_state(values['initial_positions'])
 
 
@@ -146,21 +148,29 @@ def run(values, progress=None):
     controllers = build_controllers(values)
     dt = values['control_period']
     n_steps = step_count(values)
+    states = np.empty((n_steps + 1, chain.state_size))
     rows = []
     for k in range(n_steps + 1):
         t = k * dt
-        out = chain.outputs(x, np.zeros(chain.n_links))
+        states[k] = x
+        # The same encoder values ChainOutputs reports (bit for bit), at a fraction of the cost.
+        q, qd = chain.joint_angles(x)
         q_des, qd_des, _ = trajectory.sample(t)
-        tau = control_efforts(controllers, q_des, qd_des, out.joint_angles, out.joint_rates)
-        rows.append((t, out.joint_angles, out.joint_rates, tau, q_des, qd_des,
-                     out.end_effector, out.stored_energy, out.actuator_work,
-                     out.dissipated_energy))
+        tau = control_efforts(controllers, q_des, qd_des, q, qd)
+        rows.append((t, q, qd, tau, q_des, qd_des))
         if k < n_steps:
             x = integrator.step(x, tau, t, dt)
         if progress is not None:
             progress(k, n_steps)
     columns = [np.array(c, dtype=float) for c in zip(*rows)]
-    return RunRecord(*columns)
+    # End effector and energies of every instant in one compiled pass (torques do not enter).
+    _, totals = chain.output_arrays(states, np.zeros((n_steps + 1, chain.n_links)))
+    stored = totals[:, TOTAL_KINETIC] + totals[:, TOTAL_SPRING] + totals[:, TOTAL_GRAVITY]
+    return RunRecord(*columns,
+                     end_effector=totals[:, TOTAL_END_EFFECTOR:TOTAL_END_EFFECTOR + 3],
+                     stored_energy=stored,
+                     actuator_work=states[:, chain.actuator_work_index].copy(),
+                     dissipated_energy=states[:, chain.dissipated_energy_index].copy())
 
 
 def degrees_minutes(angle):

@@ -17,12 +17,218 @@ Advance the plant over one control period under a zero-order-hold effort (no ROS
 
 The offline ``simulate`` and the ROS plant node both step the model through
 :class:`PlantIntegrator`, so that the same inputs give bit-identical states in both.
+
+Two families of methods:
+
+- :data:`COMPILED_METHODS` integrate a whole period inside one numba-compiled call on the
+  compiled right-hand side (:func:`~planar2dof_sim.model.chain.chain_derivative`):
+  ``DOPRI5``, the adaptive Dormand–Prince 5(4) pair with scipy RK45's error norm and step
+  control (same rtol/atol meaning), and ``RK4``, the classic fixed-step Runge–Kutta with
+  the sub-step ``max_step``.
+- :data:`SCIPY_METHODS` call scipy's solve_ivp on the same compiled right-hand side.
+
+The default, RK4 with 1.25e-4 s sub-steps, is the fastest of them that keeps the joint
+angles of the paper's maneuver within 1e-5 rad of a tight-tolerance run
+(``bench/bench_core.py``): the stiff joint-1 tilt-damper mode (about −1.6e4 1/s) bounds
+every explicit method's step near 2e-4 s, so the adaptive ones gain nothing by adapting.
 """
 
+from numba import njit
 import numpy as np
 from scipy.integrate import solve_ivp
 
-METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')
+from .model.chain import chain_derivative, normalise_quaternions
+from .params import fixed_substeps, INTEGRATOR_METHODS
+
+#: Every method, scipy's first (RK45 as the paper's ode45), then the compiled ones.
+METHODS = INTEGRATOR_METHODS
+SCIPY_METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')
+COMPILED_METHODS = ('DOPRI5', 'RK4')
+
+#: Status codes of the compiled period integrators.
+OK, STEP_TOO_SMALL, NOT_FINITE = 0, 1, 2
+_MESSAGES = {STEP_TOO_SMALL: 'Required step size is less than spacing between numbers.',
+             NOT_FINITE: 'the state became NaN or infinite'}
+
+# Dormand–Prince 5(4) tableau, as in scipy.integrate.RK45 (FSAL: stage 7 is f(t + h, y_new)).
+_C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31, _A32 = 3.0 / 40.0, 9.0 / 40.0
+_A41, _A42, _A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+_A51, _A52, _A53, _A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+_A61, _A62, _A63, _A64, _A65 = (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0,
+                                49.0 / 176.0, -5103.0 / 18656.0)
+_B1, _B3, _B4, _B5, _B6 = (35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0,
+                           11.0 / 84.0)
+_E1, _E3, _E4, _E5, _E6, _E7 = (-71.0 / 57600.0, 71.0 / 16695.0, -71.0 / 1920.0,
+                                17253.0 / 339200.0, -22.0 / 525.0, 1.0 / 40.0)
+# scipy's step-size controller: factor = SAFETY · err^(−1/5), clipped to [MIN, MAX].
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR, _EXPONENT = 0.9, 0.2, 10.0, -1.0 / 5.0
+#: Rows of the work array of :func:`dopri5_period`: stages K1…K7, then y_new.
+DOPRI5_WORK_ROWS = 8
+#: Rows of the work array of :func:`rk4_period`: stages k1…k4, then the stage argument.
+RK4_WORK_ROWS = 5
+
+
+@njit(cache=True, error_model='numpy')
+def _rms_scaled(v, y, y_new, rtol, atol):
+    """Return the RMS of v / (atol + rtol·max(|y|, |y_new|)) (scipy's error norm)."""
+    total = 0.0
+    for i in range(v.size):
+        scale = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+        total += (v[i] / scale) ** 2
+    return np.sqrt(total / v.size)
+
+
+@njit(cache=True, error_model='numpy')
+def _initial_step(y, f0, tau, interval, rtol, atol, links, joints, y1, f1):
+    """Return scipy's initial step for a 4th-order error estimate (select_initial_step)."""
+    d0 = _rms_scaled(y, y, y, rtol, atol)
+    d1 = _rms_scaled(f0, y, y, rtol, atol)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(y.size):
+        y1[i] = y[i] + h0 * f0[i]
+    chain_derivative(y1, tau, links, joints, f1)
+    for i in range(y.size):
+        y1[i] = f1[i] - f0[i]
+    d2 = _rms_scaled(y1, y, y, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, interval)
+
+
+@njit(cache=True, error_model='numpy')
+def dopri5_period(x, tau, t0, dt, h_abs, rtol, atol, links, joints, work, out):
+    """
+    Integrate over [t0, t0 + dt] with adaptive Dormand–Prince 5(4); write the end into out.
+
+    Local extrapolation (the 5th-order solution is kept), scipy RK45's RMS error norm with
+    scale atol + rtol·max(|y|, |y_new|), and its controller (safety 0.9, factor in
+    [0.2, 10], no growth right after a rejection). The last step is cut to end on t0 + dt.
+
+    :param x: state at t0 (not modified)
+    :param tau: motor torques held over the period [N·m]
+    :param t0: start time [s] (only sets the smallest step, as in scipy)
+    :param dt: period [s]
+    :param h_abs: proposed first step [s]; 0 selects it as scipy does
+    :param work: (:data:`DOPRI5_WORK_ROWS`, n) scratch array
+    :param out: state at t0 + dt (normalised quaternions)
+    :return: (status, next proposed step [s], right-hand-side evaluations)
+    """
+    n = x.size
+    k1, k2, k3, k4, k5, k6, k7, y_new = (work[0], work[1], work[2], work[3], work[4],
+                                         work[5], work[6], work[7])
+    for i in range(n):
+        out[i] = x[i]
+    y = out
+    chain_derivative(y, tau, links, joints, k1)
+    nfev = 1
+    if h_abs <= 0.0:
+        h_abs = _initial_step(y, k1, tau, dt, rtol, atol, links, joints, y_new, k2)
+        nfev += 1
+    t = 0.0
+    while t < dt:
+        min_step = 10.0 * (np.nextafter(t0 + t, np.inf) - (t0 + t))
+        rejected = False
+        while True:
+            if not h_abs >= min_step:  # also catches a NaN step from a NaN state
+                return STEP_TOO_SMALL, h_abs, nfev
+            t_new = t + h_abs
+            if t_new > dt:
+                t_new = dt
+            h = t_new - t
+            for i in range(n):
+                y_new[i] = y[i] + h * _A21 * k1[i]
+            chain_derivative(y_new, tau, links, joints, k2)
+            for i in range(n):
+                y_new[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
+            chain_derivative(y_new, tau, links, joints, k3)
+            for i in range(n):
+                y_new[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
+            chain_derivative(y_new, tau, links, joints, k4)
+            for i in range(n):
+                y_new[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i]
+                                       + _A54 * k4[i])
+            chain_derivative(y_new, tau, links, joints, k5)
+            for i in range(n):
+                y_new[i] = y[i] + h * (_A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i]
+                                       + _A64 * k4[i] + _A65 * k5[i])
+            chain_derivative(y_new, tau, links, joints, k6)
+            for i in range(n):
+                y_new[i] = y[i] + h * (_B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i]
+                                       + _B5 * k5[i] + _B6 * k6[i])
+            chain_derivative(y_new, tau, links, joints, k7)
+            nfev += 6
+            total = 0.0
+            for i in range(n):
+                error = h * (_E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i]
+                             + _E6 * k6[i] + _E7 * k7[i])
+                scale = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+                total += (error / scale) ** 2
+            error_norm = np.sqrt(total / n)
+            if error_norm < 1.0:
+                if error_norm == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            if np.isfinite(error_norm):
+                h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _EXPONENT)
+            else:
+                h_abs *= _MIN_FACTOR
+            rejected = True
+        t = t_new
+        for i in range(n):
+            y[i] = y_new[i]
+            k1[i] = k7[i]
+    normalise_quaternions(out, links.shape[0])
+    for i in range(n):
+        if not np.isfinite(out[i]):
+            return NOT_FINITE, h_abs, nfev
+    return OK, h_abs, nfev
+
+
+@njit(cache=True, error_model='numpy')
+def rk4_period(x, tau, dt, substeps, links, joints, work, out):
+    """
+    Integrate over one period of length dt [s] with ``substeps`` classic RK4 steps.
+
+    :param x: state at the start (not modified)
+    :param tau: motor torques held over the period [N·m]
+    :param work: (:data:`RK4_WORK_ROWS`, n) scratch array
+    :param out: state at the end (normalised quaternions)
+    :return: (status, right-hand-side evaluations)
+    """
+    n = x.size
+    k1, k2, k3, k4, arg = work[0], work[1], work[2], work[3], work[4]
+    h = dt / substeps
+    for i in range(n):
+        out[i] = x[i]
+    y = out
+    for _ in range(substeps):
+        chain_derivative(y, tau, links, joints, k1)
+        for i in range(n):
+            arg[i] = y[i] + 0.5 * h * k1[i]
+        chain_derivative(arg, tau, links, joints, k2)
+        for i in range(n):
+            arg[i] = y[i] + 0.5 * h * k2[i]
+        chain_derivative(arg, tau, links, joints, k3)
+        for i in range(n):
+            arg[i] = y[i] + h * k3[i]
+        chain_derivative(arg, tau, links, joints, k4)
+        for i in range(n):
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    normalise_quaternions(out, links.shape[0])
+    for i in range(n):
+        if not np.isfinite(out[i]):
+            return NOT_FINITE, 4 * substeps
+    return OK, 4 * substeps
 
 
 class NonFiniteStateError(RuntimeError):
@@ -31,27 +237,35 @@ class NonFiniteStateError(RuntimeError):
 
 class PlantIntegrator:
     """
-    Integrate ẋ = f(x, τ) with scipy's solve_ivp, τ held over each period.
+    Integrate ẋ = f(x, τ) over one control period, τ held over the period.
 
-    solve_ivp restarts at every period because τ jumps there (a discontinuity no step may
-    straddle); the last accepted step size seeds the next restart so the restart does not
-    pay for a fresh initial-step search.
+    Every period is a fresh initial-value problem because τ jumps there (a discontinuity no
+    step may straddle). The adaptive methods (DOPRI5 and scipy's) seed each period with the
+    step size the previous one ended on, so a restart does not pay for a new step search.
 
     :param chain: :class:`~planar2dof_sim.model.chain.SerialChain`
-    :param method: solve_ivp method, one of :data:`METHODS`
-    :param rtol: relative tolerance
-    :param atol: absolute tolerance
+    :param method: one of :data:`METHODS` (default RK4)
+    :param rtol: relative tolerance (adaptive methods)
+    :param atol: absolute tolerance (adaptive methods)
+    :param max_step: sub-step of the fixed-step method RK4 [s]; must divide the control
+        period (the adaptive methods ignore it)
     """
 
-    def __init__(self, chain, method='RK45', rtol=1e-6, atol=1e-9):
+    def __init__(self, chain, method='RK4', rtol=1e-6, atol=1e-9, max_step=1.25e-4):
         if method not in METHODS:
             raise ValueError(f'integrator.method = {method!r} is not one of {METHODS}')
+        if not max_step > 0.0:
+            raise ValueError(f'integrator.max_step = {max_step!r} must be > 0 s')
         self.chain = chain
         self.method = method
-        self.rtol = rtol
-        self.atol = atol
+        self.rtol = float(rtol)
+        self.atol = float(atol)
+        self.max_step = float(max_step)
         self._next_step = None
         self.evaluations = 0
+        rows = DOPRI5_WORK_ROWS if method == 'DOPRI5' else RK4_WORK_ROWS
+        self._work = np.zeros((rows, chain.state_size))
+        self._substeps = {}
 
     def step(self, x, motor_torques, t0, dt):
         """
@@ -64,6 +278,8 @@ class PlantIntegrator:
         :raises NonFiniteStateError: when the integration yields NaN or ±inf
         """
         torques = np.array(motor_torques, dtype=float)
+        if self.method in COMPILED_METHODS:
+            return self._compiled_step(np.ascontiguousarray(x, dtype=float), torques, t0, dt)
         # An unphysical model overflows on the way to failing; the check below reports it.
         with np.errstate(over='ignore', invalid='ignore'):
             solution = solve_ivp(lambda _t, y: self.chain.derivative(y, torques), (t0, t0 + dt), x,
@@ -72,13 +288,56 @@ class PlantIntegrator:
         self.evaluations += solution.nfev
         x_next = solution.y[:, -1]
         if not solution.success or not np.all(np.isfinite(x_next)):
-            raise NonFiniteStateError(
-                f'integration failed at t = {t0:.6f} s ({solution.message}); the state is not '
-                'finite: check the model parameters (stiffness, damping, masses)')
+            raise self._failure(t0, solution.message)
         if len(solution.t) > 1:
             self._next_step = min(float(solution.t[-1] - solution.t[-2]), dt)
         return self.chain.normalise(np.array(x_next))
 
+    def _compiled_step(self, x, torques, t0, dt):
+        chain = self.chain
+        if torques.shape != (chain.n_links,) or x.shape != (chain.state_size,):
+            raise ValueError(f'expected {chain.n_links} torques and {chain.state_size} states; '
+                             f'got shapes {torques.shape} and {x.shape}')
+        out = np.empty(chain.state_size)
+        if self.method == 'DOPRI5':
+            status, h_next, nfev = dopri5_period(
+                x, torques, float(t0), float(dt), self._next_step or 0.0, self.rtol,
+                self.atol, chain.link_parameters, chain.joint_parameters, self._work, out)
+            self._next_step = min(h_next, dt)
+        else:
+            substeps = self._substeps.get(dt)
+            if substeps is None:
+                substeps = self._substeps[dt] = fixed_substeps(dt, self.max_step)
+            status, nfev = rk4_period(x, torques, float(dt), substeps, chain.link_parameters,
+                                      chain.joint_parameters, self._work, out)
+        self.evaluations += nfev
+        if status != OK:
+            raise self._failure(t0, _MESSAGES[status])
+        return out
+
+    @staticmethod
+    def _failure(t0, message):
+        return NonFiniteStateError(
+            f'integration failed at t = {t0:.6f} s ({message}); the state is not '
+            'finite: check the model parameters (stiffness, damping, masses)')
+
     def reset(self):
-        """Forget the step-size history (a new run starts with scipy's initial step)."""
+        """Forget the step-size history (a new run starts with a fresh initial step)."""
         self._next_step = None
+
+
+def warm_up():
+    """
+    Compile, or load from numba's on-disk cache, everything a run calls.
+
+    ``scripts/setup.sh`` calls it after the build, so that the first node or ``simulate``
+    run of a fresh install loads machine code (a fraction of a second) instead of compiling
+    it (about ten seconds).
+    """
+    from . import closed_loop, params
+    values = params.load(overrides={'run_duration': 0.002, 'control_period': 0.001})
+    for method in COMPILED_METHODS:
+        closed_loop.run(dict(values, **{'integrator.method': method}))
+    chain, _, x = closed_loop.build_plant(values)
+    chain.outputs(x, np.zeros(chain.n_links))
+    chain.derivative(x, np.zeros(chain.n_links))

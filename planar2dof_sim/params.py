@@ -35,6 +35,11 @@ import yaml
 from . import pid
 
 PI = math.pi
+#: integrator.method choices: scipy's solve_ivp methods, then the compiled ones
+#: (:data:`planar2dof_sim.integrator.METHODS` is this tuple).
+INTEGRATOR_METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA', 'DOPRI5', 'RK4')
+#: Methods with a fixed sub-step (integrator.max_step).
+FIXED_STEP_METHODS = ('RK4',)
 
 
 class ParameterError(ValueError):
@@ -114,6 +119,21 @@ class ParamSpec:
                 raise ParameterError(f'{self.name}[{i}] = {item!r} is out of range: '
                                      f'{self.constraint()}')
         return [float(v) for v in value]
+
+
+def fixed_substeps(control_period, max_step):
+    """
+    Return the number of fixed sub-steps of length ``max_step`` [s] in ``control_period`` [s].
+
+    :raises ParameterError: unless control_period / max_step is a whole number (to 1e-9
+        relative), naming integrator.max_step and control_period
+    """
+    count = round(control_period / max_step)
+    if count < 1 or abs(count * max_step - control_period) > 1e-9 * control_period:
+        raise ParameterError(f'integrator.max_step = {max_step:g} s must divide '
+                             f'control_period = {control_period:g} s into a whole number of '
+                             'sub-steps')
+    return int(count)
 
 
 def _pid_spec(name, default):
@@ -197,13 +217,21 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('wait_for_recorder', False, '',
               'publishers wait for one more subscriber (the recorder) before the run starts',
               choices=(True, False)),
-    ParamSpec('integrator.method', 'RK45', '',
-              "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff)",
-              choices=('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')),
+    ParamSpec('integrator.method', 'DOPRI5', '',
+              "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff) or "
+              'a compiled one (DOPRI5: adaptive Dormand-Prince 5(4) with the rtol/atol of '
+              'RK45; RK4: classic Runge-Kutta, fixed sub-step integrator.max_step)',
+              choices=INTEGRATOR_METHODS),
     ParamSpec('integrator.rtol', 1e-6, '', 'relative tolerance of the integrator',
               minimum=1e-13, maximum=1e-2),
     ParamSpec('integrator.atol', 1e-9, '', 'absolute tolerance of the integrator',
               minimum=1e-15, maximum=1e-2),
+    ParamSpec('integrator.max_step', 1.25e-4, 's',
+              'sub-step of the fixed-step method (RK4); must divide control_period into a '
+              'whole number of sub-steps and stay below the RK4 stability limit 2.8/|λ| of the '
+              'stiffest mode (about 1.7e-4 s for the Table 2 tilt damper of joint 1); the '
+              'adaptive methods ignore it',
+              minimum=1e-7, maximum=0.1),
 )}
 
 PER_LINK = tuple(name for name, spec in SCHEMA.items() if spec.per == 'link')
@@ -276,6 +304,8 @@ def validate(values):
     if checked['control_period'] > checked['run_duration']:
         raise ParameterError(f'control_period = {checked["control_period"]} s must be <= '
                              f'run_duration = {checked["run_duration"]} s')
+    if checked['integrator.method'] in FIXED_STEP_METHODS:
+        fixed_substeps(checked['control_period'], checked['integrator.max_step'])
     per_via = n_links if checked['trajectory.via_frame'] == 'joint' else 2
     via = checked['trajectory.via']
     if not via or len(via) % per_via:

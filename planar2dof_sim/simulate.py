@@ -32,7 +32,7 @@ def parse_arguments(argv):
                         help='YAML overrides of any model, trajectory or controller value '
                              '(ROS parameter file or plain mapping)')
     parser.add_argument('--method', choices=METHODS,
-                        help='solve_ivp method (default: integrator.method, RK45)')
+                        help='integrator method (default: integrator.method, DOPRI5)')
     parser.add_argument('--duration', type=float, metavar='S',
                         help='simulated time [s] (default: run_duration)')
     parser.add_argument('--csv', metavar='PATH', help='write one row per control step here')

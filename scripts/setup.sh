@@ -11,7 +11,7 @@ cd "$root"
 
 if [ "${ROS_DISTRO:-}" = "jazzy" ] && python3 -c 'import rclpy' 2>/dev/null; then
   echo "[setup] using the sourced system ROS 2 Jazzy"
-  python3 -c 'import mcap, scipy, yaml' 2>/dev/null \
+  python3 -c 'import mcap, numba, scipy, yaml' 2>/dev/null \
     || python3 -m pip install -q -r requirements-system.txt
 else
   stamp=.venv/.requirements.sha256
@@ -31,4 +31,12 @@ fi
 mkdir -p log
 colcon build --base-paths . > log/last_build.txt 2>&1 \
   || { cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
+# Compile the numba model and integrators into the caches (__pycache__) of the installed and
+# the source package, so that the first node or simulate run loads machine code instead of
+# compiling it (about ten seconds). From / the installed package is imported, from the
+# root the source tree.
+warm='from planar2dof_sim.integrator import warm_up; warm_up()'
+( set +u; source install/setup.bash; cd / && python3 -c "$warm" ) \
+  || { echo "[setup] numba warm-up of install/ failed" >&2; exit 1; }
+python3 -c "$warm" || { echo "[setup] numba warm-up of the source tree failed" >&2; exit 1; }
 echo "[setup] built: install/planar2dof_sim/lib/planar2dof_sim/"

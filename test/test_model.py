@@ -659,3 +659,28 @@ def test_quaternion_helpers_match_scipy():
                 psi, abs=1e-12)
     for psi in np.linspace(-1.99 * math.pi, 1.99 * math.pi, 41):
         assert quaternion.twist_angle(quaternion.about_z(psi)) == pytest.approx(psi, abs=1e-12)
+
+
+@pytest.mark.parametrize('overrides', [{}, THREE_LINKS])
+def test_compiled_views_agree_bit_for_bit(overrides):
+    """
+    The cheap encoder view, the batch outputs and the one-state outputs report the same bits.
+
+    closed_loop.run reads joint_angles every step and the batch output_arrays afterwards,
+    the ROS plant node reads outputs: the lockstep run is bit-equal to simulate only if
+    these agree exactly. Also checks the compiled chain against N-link layouts and that the
+    model is a pure function of its inputs (a second evaluation gives the same bits).
+    """
+    values, chain = build(overrides)
+    rng = np.random.default_rng(11)
+    states = np.array([random_state(chain, values, rng) for _ in range(5)])
+    torques = rng.normal(0.0, 0.1, (5, chain.n_links))
+    tables, totals = chain.output_arrays(states, torques)
+    for x, tau, table, total in zip(states, torques, tables, totals):
+        out = chain.outputs(x, tau)
+        angles, rates = chain.joint_angles(x)
+        assert angles.tobytes() == out.joint_angles.tobytes()
+        assert rates.tobytes() == out.joint_rates.tobytes()
+        assert table[:, 0].tobytes() == out.joint_angles.tobytes()
+        assert total[:3].tobytes() == out.end_effector.tobytes()
+        assert chain.derivative(x, tau).tobytes() == chain.derivative(x.copy(), tau).tobytes()

@@ -22,18 +22,159 @@ body's velocity and angular velocity) and writes ẋ = f(x, τ).
 State vector: the 13 states of each link in order, then two energy accounts, the actuator
 work [J] and the dissipated energy [J], integrated with the rest so that the energy balance
 can be checked to the integrator's tolerance.
+
+The junction structure is compiled with numba (:func:`chain_derivative`,
+:func:`chain_outputs`) over the parameter rows the links and joints pack
+(:meth:`~planar2dof_sim.model.rigid_link.RigidLink.packed`,
+:meth:`~planar2dof_sim.model.joint.FlexibleJoint.packed`); :class:`SerialChain` is the
+Python face of it and the compiled integrators call :func:`chain_derivative` directly.
 """
 
 from dataclasses import dataclass
+import math
 
+from numba import njit
 import numpy as np
 
-from . import rigid_link
-from .elements import ModulatedTransformer
-from .joint import FlexibleJoint
-from .rigid_link import Ground, RigidLink
+from .elements import add, torque_of, vec3, ZERO3
+from .joint import (child_axis, FlexibleJoint, joint_angle, joint_interaction,
+                    JOINT_PARAMETERS, joint_spring_energy, tilt_angles)
+from .rigid_link import (body_port, DISTAL_OFFSET, Ground, ground_port, link_kinetic_energy,
+                         LINK_PARAMETERS, link_potential_energy, link_rate, link_state,
+                         PROXIMAL_OFFSET, RigidLink, STATE_SIZE)
 
-torque_of = ModulatedTransformer.torque_of
+#: Columns of the per-joint output table :func:`chain_outputs` writes (one row per joint i
+#: and its child link i).
+(OUT_ANGLE, OUT_RATE, OUT_TILT, OUT_DISPLACEMENT, OUT_CM, OUT_MOMENTUM, OUT_ORIENTATION,
+ OUT_FORCE, OUT_TORQUE) = 0, 1, 2, 4, 7, 10, 13, 17, 20
+OUT_COLUMNS = 23
+#: Entries of the chain totals :func:`chain_outputs` writes.
+(TOTAL_END_EFFECTOR, TOTAL_KINETIC, TOTAL_SPRING, TOTAL_GRAVITY, TOTAL_DISSIPATED,
+ TOTAL_ACTUATOR) = 0, 3, 4, 5, 6, 7
+TOTAL_ENTRIES = 8
+
+
+@njit(cache=True, error_model='numpy')
+def chain_derivative(x, motor_torques, links, joints, xdot):
+    """
+    Write ẋ = f(x, τ) into ``xdot``: the junction structure of the whole chain.
+
+    Joint i joins body i−1's distal port (the ground for i = 0) to link i's proximal port;
+    the 0-junctions of each body gather the efforts of its two joints. Link i's derivative
+    is written once joint i + 1 has added its reaction.
+
+    :param x: state vector (13 per link, then the two energy accounts)
+    :param motor_torques: actuator torque of each joint about its z axis [N·m] (array)
+    :param links: packed link parameters, one row per link
+    :param joints: packed joint parameters, one row per joint
+    :param xdot: output array, same layout as ``x``
+    """
+    n = links.shape[0]
+    parent = ground_port()
+    previous = link_state(x, 0, links[0])
+    force_previous = ZERO3
+    torque_previous = ZERO3
+    actuator_power = 0.0
+    dissipated_power = 0.0
+    for i in range(n):
+        s = link_state(x, STATE_SIZE * i, links[i])
+        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+        act = joint_interaction(parent, child, motor_torques[i], joints[i])
+        if i > 0:
+            force_previous = add(force_previous, act.force_parent_w)
+            torque_previous = add(torque_previous, add(
+                act.torque_parent_w, torque_of(act.force_parent_w, parent.lever_w)))
+            link_rate(previous, force_previous, torque_previous, links[i - 1], xdot,
+                      STATE_SIZE * (i - 1))
+        force_previous = add(ZERO3, act.force_child_w)
+        torque_previous = add(ZERO3, add(act.torque_child_w,
+                                         torque_of(act.force_child_w, child.lever_w)))
+        actuator_power += act.actuator_power
+        dissipated_power += act.dissipated_power
+        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+        previous = s
+    link_rate(previous, force_previous, torque_previous, links[n - 1], xdot,
+              STATE_SIZE * (n - 1))
+    xdot[STATE_SIZE * n] = actuator_power
+    xdot[STATE_SIZE * n + 1] = dissipated_power
+
+
+@njit(cache=True, error_model='numpy')
+def chain_outputs(x, motor_torques, links, joints, table, totals):
+    """
+    Write everything the model reports at state ``x`` into ``table`` and ``totals``.
+
+    :param table: (n, :data:`OUT_COLUMNS`) array, row i for joint i and link i
+    :param totals: (:data:`TOTAL_ENTRIES`,) array: end effector [m], kinetic, spring and
+        gravity energy [J], dissipated and actuator power [W]
+    """
+    n = links.shape[0]
+    parent = ground_port()
+    kinetic = spring = gravity = dissipated = actuator = 0.0
+    for i in range(n):
+        s = link_state(x, STATE_SIZE * i, links[i])
+        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+        act = joint_interaction(parent, child, motor_torques[i], joints[i])
+        row = table[i]
+        row[OUT_ANGLE] = joint_angle(parent, child)
+        row[OUT_RATE] = act.relative_omega_j[2]
+        row[OUT_TILT], row[OUT_TILT + 1] = tilt_angles(child_axis(parent, child))
+        norm = math.sqrt(s.quaternion[0] ** 2 + s.quaternion[1] ** 2 + s.quaternion[2] ** 2
+                         + s.quaternion[3] ** 2)
+        for k in range(3):
+            row[OUT_DISPLACEMENT + k] = act.displacement_j[k]
+            row[OUT_CM + k] = s.position_w[k]
+            row[OUT_MOMENTUM + k] = s.momentum_w[k]
+            row[OUT_FORCE + k] = act.force_j[k]
+            row[OUT_TORQUE + k] = act.torque_j[k]
+        for k in range(4):
+            row[OUT_ORIENTATION + k] = s.quaternion[k] / norm
+        kinetic += link_kinetic_energy(s, links[i])
+        spring += joint_spring_energy(parent, child, joints[i])
+        gravity += link_potential_energy(s, links[i])
+        dissipated += act.dissipated_power
+        actuator += act.actuator_power
+        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+    for k in range(3):
+        totals[TOTAL_END_EFFECTOR + k] = parent.position_w[k]
+    totals[TOTAL_KINETIC] = kinetic
+    totals[TOTAL_SPRING] = spring
+    totals[TOTAL_GRAVITY] = gravity
+    totals[TOTAL_DISSIPATED] = dissipated
+    totals[TOTAL_ACTUATOR] = actuator
+
+
+@njit(cache=True, error_model='numpy')
+def chain_outputs_along(states, motor_torques, links, joints, tables, totals):
+    """Run :func:`chain_outputs` on every row of ``states`` (rows of tables, totals)."""
+    for k in range(states.shape[0]):
+        chain_outputs(states[k], motor_torques[k], links, joints, tables[k], totals[k])
+
+
+@njit(cache=True, error_model='numpy')
+def chain_joint_angles(x, links, angles, rates):
+    """Write the joint angles [rad] and rates [rad/s] (what the encoders measure)."""
+    parent = ground_port()
+    for i in range(links.shape[0]):
+        s = link_state(x, STATE_SIZE * i, links[i])
+        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+        angles[i] = joint_angle(parent, child)
+        r = parent.rotation
+        rates[i] = (r[0][2] * (child.omega_w[0] - parent.omega_w[0])
+                    + r[1][2] * (child.omega_w[1] - parent.omega_w[1])
+                    + r[2][2] * (child.omega_w[2] - parent.omega_w[2]))
+        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+
+
+@njit(cache=True, error_model='numpy')
+def normalise_quaternions(x, n_links):
+    """Renormalise the quaternion of each of the ``n_links`` links of ``x`` in place."""
+    for i in range(n_links):
+        start = STATE_SIZE * i + 3
+        norm = math.sqrt(x[start] ** 2 + x[start + 1] ** 2 + x[start + 2] ** 2
+                         + x[start + 3] ** 2)
+        for k in range(4):
+            x[start + k] /= norm
 
 
 @dataclass
@@ -87,6 +228,8 @@ class SerialChain:
 
     :param links: list of :class:`RigidLink`, base first
     :param joints: list of :class:`FlexibleJoint`, joint i carries link i
+    :ivar link_parameters: (n, LINK_PARAMETERS) packed link rows the compiled code reads
+    :ivar joint_parameters: (n, JOINT_PARAMETERS) packed joint rows
     """
 
     def __init__(self, links, joints):
@@ -97,11 +240,15 @@ class SerialChain:
         self.joints = list(joints)
         self.ground = Ground()
         self.n_links = len(links)
-        self.state_size = rigid_link.STATE_SIZE * self.n_links + 2
-        self._slices = [slice(rigid_link.STATE_SIZE * i, rigid_link.STATE_SIZE * (i + 1))
+        self.state_size = STATE_SIZE * self.n_links + 2
+        self._slices = [slice(STATE_SIZE * i, STATE_SIZE * (i + 1))
                         for i in range(self.n_links)]
         self.actuator_work_index = self.state_size - 2
         self.dissipated_energy_index = self.state_size - 1
+        self.link_parameters = np.array([link.packed() for link in self.links]).reshape(
+            self.n_links, LINK_PARAMETERS)
+        self.joint_parameters = np.array([joint.packed() for joint in self.joints]).reshape(
+            self.n_links, JOINT_PARAMETERS)
 
     @classmethod
     def from_parameters(cls, model):
@@ -116,6 +263,20 @@ class SerialChain:
                                 (model.c_tilt[i], model.c_tilt[i]),
                                 model.gap[i]) for i in range(model.n_links)]
         return cls(links, joints)
+
+    def _state(self, x):
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if x.shape != (self.state_size,):
+            raise ValueError(f'the state must have {self.state_size} entries; got shape '
+                             f'{x.shape}')
+        return x
+
+    def _torques(self, motor_torques):
+        tau = np.ascontiguousarray(motor_torques, dtype=np.float64)
+        if tau.shape != (self.n_links,):
+            raise ValueError(f'motor_torques must have {self.n_links} entries; got shape '
+                             f'{tau.shape}')
+        return tau
 
     def initial_state(self, joint_angles):
         """
@@ -133,25 +294,15 @@ class SerialChain:
         heading = 0.0
         for link, joint, angle, sl in zip(self.links, self.joints, joint_angles, self._slices):
             heading += angle
-            link.place(parent.position_w + parent.rotation @ joint.rest_offset_j, heading, x[sl])
+            link.place(np.asarray(parent.position_w)
+                       + np.asarray(parent.rotation) @ joint.rest_offset_j, heading, x[sl])
             parent = link.distal_port(link.state(x[sl]))
         return x
 
     def link_states(self, x):
-        """Return the :class:`~planar2dof_sim.model.rigid_link.LinkState` of every link."""
+        """Return the :data:`~planar2dof_sim.model.rigid_link.LinkState` of every link."""
+        x = self._state(x)
         return [link.state(x[sl]) for link, sl in zip(self.links, self._slices)]
-
-    def _ports(self, states):
-        """Return (parent port, child port) of every joint."""
-        parents = [self.ground.distal_port()] + [
-            link.distal_port(s) for link, s in zip(self.links[:-1], states[:-1])]
-        children = [link.proximal_port(s) for link, s in zip(self.links, states)]
-        return parents, children
-
-    def _interactions(self, states, motor_torques):
-        parents, children = self._ports(states)
-        return parents, children, [joint.interact(p, c, tau) for joint, p, c, tau in
-                                   zip(self.joints, parents, children, motor_torques)]
 
     def derivative(self, x, motor_torques):
         """
@@ -161,63 +312,69 @@ class SerialChain:
         :param motor_torques: actuator torque of each joint about its z axis [N·m]
         :return: state derivative (same layout as ``x``)
         """
-        states = self.link_states(x)
-        parents, children, interactions = self._interactions(states, motor_torques)
-        forces = [np.zeros(3) for _ in states]
-        torques = [np.zeros(3) for _ in states]
-        for i, (parent, child, act) in enumerate(zip(parents, children, interactions)):
-            forces[i] += act.force_child_w
-            torques[i] += act.torque_child_w + torque_of(act.force_child_w, child.lever_w)
-            if i > 0:
-                forces[i - 1] += act.force_parent_w
-                torques[i - 1] += (act.torque_parent_w
-                                   + torque_of(act.force_parent_w, parent.lever_w))
-        xdot = np.empty_like(x)
-        for link, s, sl, f, t in zip(self.links, states, self._slices, forces, torques):
-            link.derivative(s, f, t, xdot[sl])
-        xdot[self.actuator_work_index] = sum(a.actuator_power for a in interactions)
-        xdot[self.dissipated_energy_index] = sum(a.dissipated_power for a in interactions)
+        xdot = np.empty(self.state_size)
+        chain_derivative(self._state(x), self._torques(motor_torques), self.link_parameters,
+                         self.joint_parameters, xdot)
         return xdot
 
     def joint_angles(self, x):
         """Return the joint angles [rad] and rates [rad/s] (what the encoders measure)."""
-        states = self.link_states(x)
-        parents, children = self._ports(states)
-        angles = np.array([j.angle(p, c) for j, p, c in zip(self.joints, parents, children)])
-        rates = np.array([(p.rotation.T @ (c.omega_w - p.omega_w))[2]
-                          for p, c in zip(parents, children)])
+        angles = np.empty(self.n_links)
+        rates = np.empty(self.n_links)
+        chain_joint_angles(self._state(x), self.link_parameters, angles, rates)
         return angles, rates
 
     def outputs(self, x, motor_torques):
         """Return the :class:`ChainOutputs` at state ``x`` under the given motor torques."""
-        states = self.link_states(x)
-        parents, children, interactions = self._interactions(states, motor_torques)
-        joints = list(zip(self.joints, parents, children))
+        x = self._state(x)
+        table = np.empty((self.n_links, OUT_COLUMNS))
+        totals = np.empty(TOTAL_ENTRIES)
+        chain_outputs(x, self._torques(motor_torques), self.link_parameters,
+                      self.joint_parameters, table, totals)
         return ChainOutputs(
-            joint_angles=np.array([j.angle(p, c) for j, p, c in joints]),
-            joint_rates=np.array([a.relative_omega_j[2] for a in interactions]),
-            tilt_angles=np.array([j.tilt_spring.angles(j.child_axis(p, c)) for j, p, c in joints]),
-            joint_displacements=np.array([a.displacement_j for a in interactions]),
-            cm_positions=np.array([s.position_w for s in states]),
-            link_momenta=np.array([s.momentum_w for s in states]),
-            link_orientations=np.array([s.quaternion / np.linalg.norm(s.quaternion)
-                                        for s in states]),
-            end_effector=self.links[-1].distal_port(states[-1]).position_w,
-            reaction_forces=np.array([a.force_j for a in interactions]),
-            reaction_torques=np.array([a.torque_j for a in interactions]),
-            kinetic_energy=sum(link.kinetic_energy(s) for link, s in zip(self.links, states)),
-            spring_energy=sum(j.spring_energy(p, c) for j, p, c in joints),
-            gravity_energy=sum(link.weight.potential(s.position_w)
-                               for link, s in zip(self.links, states)),
-            dissipated_power=sum(a.dissipated_power for a in interactions),
-            actuator_power=sum(a.actuator_power for a in interactions),
+            joint_angles=table[:, OUT_ANGLE],
+            joint_rates=table[:, OUT_RATE],
+            tilt_angles=table[:, OUT_TILT:OUT_TILT + 2],
+            joint_displacements=table[:, OUT_DISPLACEMENT:OUT_DISPLACEMENT + 3],
+            cm_positions=table[:, OUT_CM:OUT_CM + 3],
+            link_momenta=table[:, OUT_MOMENTUM:OUT_MOMENTUM + 3],
+            link_orientations=table[:, OUT_ORIENTATION:OUT_ORIENTATION + 4],
+            end_effector=totals[TOTAL_END_EFFECTOR:TOTAL_END_EFFECTOR + 3],
+            reaction_forces=table[:, OUT_FORCE:OUT_FORCE + 3],
+            reaction_torques=table[:, OUT_TORQUE:OUT_TORQUE + 3],
+            kinetic_energy=float(totals[TOTAL_KINETIC]),
+            spring_energy=float(totals[TOTAL_SPRING]),
+            gravity_energy=float(totals[TOTAL_GRAVITY]),
+            dissipated_power=float(totals[TOTAL_DISSIPATED]),
+            actuator_power=float(totals[TOTAL_ACTUATOR]),
             actuator_work=float(x[self.actuator_work_index]),
             dissipated_energy=float(x[self.dissipated_energy_index]),
         )
 
+    def output_arrays(self, states, motor_torques):
+        """
+        Return what :meth:`outputs` reports, for many states at once, as two arrays.
+
+        :param states: (m, state_size) array, one state per row
+        :param motor_torques: (m, n_links) torques, one row per state [N·m]
+        :return: (tables, totals): (m, n_links, :data:`OUT_COLUMNS`) per-joint values in the
+            columns ``OUT_ANGLE`` … ``OUT_TORQUE``, and (m, :data:`TOTAL_ENTRIES`) chain
+            totals in ``TOTAL_END_EFFECTOR`` … ``TOTAL_ACTUATOR`` (SI units as in
+            :class:`ChainOutputs`)
+        """
+        states = np.ascontiguousarray(states, dtype=np.float64)
+        torques = np.ascontiguousarray(motor_torques, dtype=np.float64)
+        m = states.shape[0]
+        if states.shape != (m, self.state_size) or torques.shape != (m, self.n_links):
+            raise ValueError(f'states must be (m, {self.state_size}) and motor_torques '
+                             f'(m, {self.n_links}); got {states.shape} and {torques.shape}')
+        tables = np.empty((m, self.n_links, OUT_COLUMNS))
+        totals = np.empty((m, TOTAL_ENTRIES))
+        chain_outputs_along(states, torques, self.link_parameters, self.joint_parameters,
+                            tables, totals)
+        return tables, totals
+
     def normalise(self, x):
         """Renormalise every link quaternion in place (integration drifts their norm)."""
-        for sl in self._slices:
-            q = x[sl][rigid_link.ORIENTATION]
-            q /= np.linalg.norm(q)
+        normalise_quaternions(x, self.n_links)
         return x

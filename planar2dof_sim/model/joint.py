@@ -31,12 +31,123 @@ for joint 2). With Δ = x_child − x_parent the separation of the two attachmen
   equal and opposite on the two bodies about the joint z axis.
 """
 
+from collections import namedtuple
 import math
 
+from numba import njit
 import numpy as np
 
 from . import quaternion
-from .elements import cross, Damper, Spring
+from .elements import (add, cross, Damper, damper_dissipation, damper_effort, mat_t_vec,
+                       mat_vec, neg, Spring, spring_effort, spring_energy, sub, vec3)
+
+#: Layout of a joint's packed parameter row (:meth:`FlexibleJoint.packed`): translational
+#: stiffness K_t [N/m] and damping C_t [N·s/m] (x, y, z), tilt stiffness (k_x, k_y)
+#: [N·m/rad], rotational damping (c_x, c_y, 0) [N·m·s/rad], spring rest offset (0, 0, gap) [m].
+STIFFNESS, DAMPING, TILT_STIFFNESS, TILT_DAMPING, REST_OFFSET = 0, 3, 6, 8, 11
+JOINT_PARAMETERS = 14
+
+#: What a joint does to its two bodies at one instant (3-tuples): force_child_w and
+#: torque_child_w (on the child at its port, world frame [N], [N·m]), force_parent_w and
+#: torque_parent_w (on the parent), force_j and torque_j (on the child, joint frame),
+#: displacement_j (translational spring displacement d [m]), relative_omega_j
+#: (ω_child − ω_parent, joint frame [rad/s]), dissipated_power [W] (into the R elements),
+#: actuator_power [W] (delivered by the motor).
+JointInteraction = namedtuple('JointInteraction', (
+    'force_child_w', 'torque_child_w', 'force_parent_w', 'torque_parent_w', 'force_j',
+    'torque_j', 'displacement_j', 'relative_omega_j', 'dissipated_power', 'actuator_power'))
+
+
+@njit(cache=True, error_model='numpy')
+def tilt_angles(u_j):
+    """Return the tilt α, β [rad] of the child z axis ``u_j`` (joint frame)."""
+    return math.atan2(-u_j[1], u_j[2]), math.atan2(u_j[0], u_j[2])
+
+
+@njit(cache=True, error_model='numpy')
+def tilt_energy(stiffness_xy, u_j):
+    """Return the tilt spring's stored energy ½(k_x α² + k_y β²) [J], k [N·m/rad]."""
+    alpha, beta = tilt_angles(u_j)
+    return 0.5 * (stiffness_xy[0] * alpha * alpha + stiffness_xy[1] * beta * beta)
+
+
+@njit(cache=True, error_model='numpy')
+def tilt_torque_on_child(stiffness_xy, u_j):
+    """
+    Return the tilt spring torque on the child, joint frame [N·m].
+
+    For a small rotation δφ of the child, δu = δφ × u, so δV = δφ·(u × ∇V): the torque
+    is −u × ∇V.
+    """
+    ux, uy, uz = u_j[0], u_j[1], u_j[2]
+    alpha, beta = tilt_angles(u_j)
+    a = stiffness_xy[0] * alpha / (uy * uy + uz * uz)
+    b = stiffness_xy[1] * beta / (ux * ux + uz * uz)
+    return neg(cross(u_j, (b * uz, -a * uz, a * uy - b * ux)))
+
+
+@njit(cache=True, error_model='numpy')
+def child_axis(parent, child):
+    """Return the child's z axis in the joint frame (the tilt spring's coordinate)."""
+    r = child.rotation
+    return mat_t_vec(parent.rotation, (r[0][2], r[1][2], r[2][2]))
+
+
+@njit(cache=True, error_model='numpy')
+def joint_displacement(parent, child, rest_offset_j):
+    """Return (Δ_w, d_j): port separation [m] and spring displacement in the joint frame."""
+    separation_w = sub(child.position_w, parent.position_w)
+    return separation_w, sub(mat_t_vec(parent.rotation, separation_w), rest_offset_j)
+
+
+@njit(cache=True, error_model='numpy')
+def joint_interaction(parent, child, motor_torque, packed):
+    """
+    Return the :data:`JointInteraction` of two ports under a motor torque.
+
+    :param parent: parent :data:`~planar2dof_sim.model.rigid_link.Port`
+    :param child: child port
+    :param motor_torque: actuator torque about the joint z axis, on the child [N·m]
+    :param packed: the joint's parameter row (:data:`STIFFNESS` … :data:`REST_OFFSET`)
+    """
+    frame = parent.rotation
+    separation_w, d_j = joint_displacement(parent, child, vec3(packed, REST_OFFSET))
+    d_rate_j = mat_t_vec(frame, sub(sub(child.velocity_w, parent.velocity_w),
+                                    cross(parent.omega_w, separation_w)))
+    damping = vec3(packed, DAMPING)
+    force_j = neg(add(spring_effort(vec3(packed, STIFFNESS), d_j),
+                      damper_effort(damping, d_rate_j)))
+
+    omega_rel_j = mat_t_vec(frame, sub(child.omega_w, parent.omega_w))
+    tilt_damping = vec3(packed, TILT_DAMPING)
+    torque_j = sub(tilt_torque_on_child((packed[TILT_STIFFNESS], packed[TILT_STIFFNESS + 1]),
+                                        child_axis(parent, child)),
+                   damper_effort(tilt_damping, omega_rel_j))
+    torque_j = (torque_j[0], torque_j[1], torque_j[2] + motor_torque)
+
+    force_w = mat_vec(frame, force_j)
+    torque_w = mat_vec(frame, torque_j)
+    return JointInteraction(
+        force_w, torque_w, neg(force_w), sub(cross(force_w, separation_w), torque_w),
+        force_j, torque_j, d_j, omega_rel_j,
+        damper_dissipation(damping, d_rate_j) + damper_dissipation(tilt_damping, omega_rel_j),
+        motor_torque * omega_rel_j[2])
+
+
+@njit(cache=True, error_model='numpy')
+def joint_angle(parent, child):
+    """Return the joint angle: the child's twist about joint z relative to the parent [rad]."""
+    relative = quaternion.multiply_t(quaternion.conjugate_t(parent.quaternion), child.quaternion)
+    return quaternion.twist_angle(relative)
+
+
+@njit(cache=True, error_model='numpy')
+def joint_spring_energy(parent, child, packed):
+    """Return the energy stored in the translational and tilt springs [J]."""
+    _, d_j = joint_displacement(parent, child, vec3(packed, REST_OFFSET))
+    return (spring_energy(vec3(packed, STIFFNESS), d_j)
+            + tilt_energy((packed[TILT_STIFFNESS], packed[TILT_STIFFNESS + 1]),
+                          child_axis(parent, child)))
 
 
 class TiltSpring:
@@ -51,58 +162,26 @@ class TiltSpring:
     :param stiffness_xy: (k_x, k_y) [N·m/rad]
     """
 
+    angles = staticmethod(tilt_angles)
+
     def __init__(self, stiffness_xy):
         self.k_x, self.k_y = (float(k) for k in stiffness_xy)
 
-    @staticmethod
-    def angles(u_j):
-        """Return the tilt α, β [rad] of the child z axis ``u_j`` (joint frame)."""
-        return math.atan2(-u_j[1], u_j[2]), math.atan2(u_j[0], u_j[2])
-
     def energy(self, u_j):
         """Return the stored energy [J]."""
-        alpha, beta = self.angles(u_j)
-        return 0.5 * (self.k_x * alpha * alpha + self.k_y * beta * beta)
+        return tilt_energy((self.k_x, self.k_y), u_j)
 
     def torque_on_child(self, u_j):
-        """
-        Return the spring torque on the child, joint frame [N·m].
-
-        For a small rotation δφ of the child, δu = δφ × u, so δV = δφ·(u × ∇V): the torque
-        is −u × ∇V.
-        """
-        ux, uy, uz = u_j
-        alpha, beta = self.angles(u_j)
-        a = self.k_x * alpha / (uy * uy + uz * uz)
-        b = self.k_y * beta / (ux * ux + uz * uz)
-        gradient = np.array([b * uz, -a * uz, a * uy - b * ux])
-        return -cross(u_j, gradient)
-
-
-class JointInteraction:
-    """
-    What a joint does to its two bodies at one instant.
-
-    :ivar force_child_w: force on the child at its port, world frame [N]
-    :ivar torque_child_w: pure torque on the child, world frame [N·m]
-    :ivar force_parent_w: force on the parent at its port, world frame [N]
-    :ivar torque_parent_w: pure torque on the parent, world frame [N·m]
-    :ivar force_j: force the joint exerts on the child, joint frame [N]
-    :ivar torque_j: torque the joint exerts on the child, joint frame [N·m]
-    :ivar displacement_j: translational spring displacement d, joint frame [m]
-    :ivar relative_omega_j: ω_child − ω_parent in the joint frame [rad/s]
-    :ivar dissipated_power: power into the R elements [W]
-    :ivar actuator_power: power delivered by the motor [W]
-    """
-
-    __slots__ = ('force_child_w', 'torque_child_w', 'force_parent_w', 'torque_parent_w',
-                 'force_j', 'torque_j', 'displacement_j', 'relative_omega_j',
-                 'dissipated_power', 'actuator_power')
+        """Return the spring torque on the child, joint frame [N·m]."""
+        return np.array(tilt_torque_on_child((self.k_x, self.k_y), u_j))
 
 
 class FlexibleJoint:
     """
     A revolute joint about z made of springs and dampers in the other five directions.
+
+    The chain reads the parameters through :meth:`packed` when it is built; change a joint
+    by building a new chain.
 
     :param name: joint name, e.g. ``joint1``
     :param stiffness_xyz: translational stiffness (k_x, k_y, k_z) [N/m]
@@ -112,6 +191,9 @@ class FlexibleJoint:
     :param gap: spring rest length along joint z between the two attachment points [m]
     """
 
+    child_axis = staticmethod(child_axis)
+    angle = staticmethod(joint_angle)
+
     def __init__(self, name, stiffness_xyz, damping_xyz, tilt_stiffness_xy, tilt_damping_xy,
                  gap=0.0):
         self.name = name
@@ -120,61 +202,32 @@ class FlexibleJoint:
         self.tilt_spring = TiltSpring(tilt_stiffness_xy)
         self.tilt_damper = Damper([tilt_damping_xy[0], tilt_damping_xy[1], 0.0])
         self.rest_offset_j = np.array([0.0, 0.0, float(gap)])
+        self._packed = self.packed()
+
+    def packed(self):
+        """Return the parameter row the compiled laws read (layout :data:`STIFFNESS` …)."""
+        row = np.empty(JOINT_PARAMETERS)
+        row[STIFFNESS:STIFFNESS + 3] = self.translational_spring.stiffness
+        row[DAMPING:DAMPING + 3] = self.translational_damper.damping
+        row[TILT_STIFFNESS:TILT_STIFFNESS + 2] = (self.tilt_spring.k_x, self.tilt_spring.k_y)
+        row[TILT_DAMPING:TILT_DAMPING + 3] = self.tilt_damper.damping
+        row[REST_OFFSET:REST_OFFSET + 3] = self.rest_offset_j
+        return row
 
     def displacement(self, parent, child):
         """Return (Δ_w, d_j): port separation [m] and spring displacement in the joint frame."""
-        separation_w = child.position_w - parent.position_w
-        return separation_w, parent.rotation.T @ separation_w - self.rest_offset_j
-
-    @staticmethod
-    def child_axis(parent, child):
-        """Return the child's z axis in the joint frame (the tilt spring's coordinate)."""
-        return parent.rotation.T @ child.rotation[:, 2]
+        return joint_displacement(parent, child, vec3(self._packed, REST_OFFSET))
 
     def interact(self, parent, child, motor_torque):
         """
-        Return the :class:`JointInteraction` of two ports under a motor torque.
+        Return the :data:`JointInteraction` of two ports under a motor torque.
 
-        :param parent: parent :class:`~planar2dof_sim.model.rigid_link.Port`
+        :param parent: parent :data:`~planar2dof_sim.model.rigid_link.Port`
         :param child: child port
         :param motor_torque: actuator torque about the joint z axis, on the child [N·m]
         """
-        frame = parent.rotation
-        separation_w, d_j = self.displacement(parent, child)
-        d_rate_j = frame.T @ (child.velocity_w - parent.velocity_w
-                              - cross(parent.omega_w, separation_w))
-        spring_force = self.translational_spring.effort(d_j)
-        damper_force = self.translational_damper.effort(d_rate_j)
-        force_j = -(spring_force + damper_force)
-
-        omega_rel_j = frame.T @ (child.omega_w - parent.omega_w)
-        torque_j = (self.tilt_spring.torque_on_child(self.child_axis(parent, child))
-                    - self.tilt_damper.effort(omega_rel_j))
-        torque_j[2] += motor_torque
-
-        force_w = frame @ force_j
-        torque_w = frame @ torque_j
-        out = JointInteraction()
-        out.force_child_w = force_w
-        out.torque_child_w = torque_w
-        out.force_parent_w = -force_w
-        out.torque_parent_w = cross(force_w, separation_w) - torque_w
-        out.force_j = force_j
-        out.torque_j = torque_j
-        out.displacement_j = d_j
-        out.relative_omega_j = omega_rel_j
-        out.dissipated_power = (self.translational_damper.dissipation(d_rate_j)
-                                + self.tilt_damper.dissipation(omega_rel_j))
-        out.actuator_power = motor_torque * omega_rel_j[2]
-        return out
-
-    def angle(self, parent, child):
-        """Return the joint angle: the child's twist about joint z relative to the parent [rad]."""
-        relative = quaternion.multiply(quaternion.conjugate(parent.quaternion), child.quaternion)
-        return quaternion.twist_angle(relative)
+        return joint_interaction(parent, child, float(motor_torque), self._packed)
 
     def spring_energy(self, parent, child):
         """Return the energy stored in the translational and tilt springs [J]."""
-        _, d_j = self.displacement(parent, child)
-        return (self.translational_spring.energy(d_j)
-                + self.tilt_spring.energy(self.child_axis(parent, child)))
+        return joint_spring_energy(parent, child, self._packed)

@@ -15,13 +15,33 @@
 """
 Unit-quaternion helpers for body orientation, scalar-first (w, x, y, z).
 
-Written out by hand rather than with scipy.spatial.transform.Rotation because they run in
-the right-hand side, many thousand times per simulated second, on single quaternions.
+Written out by hand and numba-compiled because they run in the right-hand side, many
+thousand times per simulated second, on single quaternions. The compiled functions (names
+ending in ``_t``, and :func:`rotation`, :func:`twist_angle`) take tuples or arrays and return
+tuples (a matrix as a tuple of rows); the compiled model calls them without allocating. The
+Python-facing names without the suffix return numpy arrays.
 """
 
 import math
 
+from numba import njit
 import numpy as np
+
+
+@njit(cache=True, error_model='numpy')
+def rotation(q):
+    """
+    Return the rotation matrix (body to world) of a quaternion as a tuple of rows.
+
+    Normalises on the fly: any non-zero norm gives the same rotation.
+
+    :param q: quaternion (w, x, y, z)
+    """
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w, x, y, z = q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm
+    return ((1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+            (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+            (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)))
 
 
 def to_matrix(q):
@@ -29,50 +49,77 @@ def to_matrix(q):
     Return the rotation matrix (body to world) of a quaternion; normalises on the fly.
 
     :param q: quaternion (w, x, y, z), any non-zero norm
-    :return: 3×3 rotation matrix
+    :return: 3×3 numpy rotation matrix
     """
-    w, x, y, z = q / math.sqrt(q @ q)
-    return np.array([
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
-    ])
+    return np.array(rotation(np.asarray(q, dtype=float)))
 
 
-def multiply(a, b):
+@njit(cache=True, error_model='numpy')
+def normalised(q):
+    """Return q / |q|."""
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
+
+
+@njit(cache=True, error_model='numpy')
+def multiply_t(a, b):
     """Return the Hamilton product a ⊗ b."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw])
+    aw, ax, ay, az = a[0], a[1], a[2], a[3]
+    bw, bx, by, bz = b[0], b[1], b[2], b[3]
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
 
 
-def conjugate(q):
+@njit(cache=True, error_model='numpy')
+def conjugate_t(q):
     """Return the quaternion conjugate, the inverse of a unit quaternion."""
-    return np.array([q[0], -q[1], -q[2], -q[3]])
+    return (q[0], -q[1], -q[2], -q[3])
 
 
-def about_z(angle):
+@njit(cache=True, error_model='numpy')
+def about_z_t(angle):
     """
     Return the quaternion of a rotation about z.
 
     :param angle: rotation angle [rad]
     """
-    return np.array([math.cos(0.5 * angle), 0.0, 0.0, math.sin(0.5 * angle)])
+    return (math.cos(0.5 * angle), 0.0, 0.0, math.sin(0.5 * angle))
+
+
+@njit(cache=True, error_model='numpy')
+def rate_t(q, omega_b):
+    """Return q̇ = ½ q ⊗ (0, ω_b) for a body angular velocity ω_b [rad/s]."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    p, r, s = omega_b[0], omega_b[1], omega_b[2]
+    return (0.5 * (-x * p - y * r - z * s),
+            0.5 * (w * p + y * s - z * r),
+            0.5 * (w * r - x * s + z * p),
+            0.5 * (w * s + x * r - y * p))
+
+
+def multiply(a, b):
+    """Return the Hamilton product a ⊗ b as an array (:func:`multiply_t`)."""
+    return np.array(multiply_t(a, b))
+
+
+def conjugate(q):
+    """Return the quaternion conjugate as an array (:func:`conjugate_t`)."""
+    return np.array(conjugate_t(q))
+
+
+def about_z(angle):
+    """Return the quaternion of a rotation about z by ``angle`` [rad] (:func:`about_z_t`)."""
+    return np.array(about_z_t(float(angle)))
 
 
 def rate(q, omega_b):
-    """Return q̇ = ½ q ⊗ (0, ω_b) for a body angular velocity ω_b [rad/s]."""
-    w, x, y, z = q
-    p, r, s = omega_b
-    return 0.5 * np.array([-x * p - y * r - z * s,
-                           w * p + y * s - z * r,
-                           w * r - x * s + z * p,
-                           w * s + x * r - y * p])
+    """Return q̇ = ½ q ⊗ (0, ω_b) as an array (:func:`rate_t`)."""
+    return np.array(rate_t(q, omega_b))
 
 
+@njit(cache=True, error_model='numpy')
 def twist_angle(q):
     """
     Return the swing-twist twist angle about z of a rotation [rad].
