@@ -146,34 +146,52 @@ class StepReply:
     The answering side of lockstep: one new message per control step, repeats re-sent.
 
     The plant sends a step again when an answer is late, so a step seen again gets the
-    same message again and never recomputes it (a PID would integrate twice). Nothing is
-    sent until the publisher has had its required subscribers once (start-up: the plant's
-    re-send brings the step back once they have matched); after that a subscriber that
-    dies does not silence the answers the others still need.
+    same messages again and never recomputes them (a PID would integrate twice). With a
+    ``lookahead`` of L, the answer to step k also carries the messages of steps k+1 … k+L
+    (made once each): a planner whose setpoints depend on time alone sends them before the
+    states they go with, which takes it off the loop's critical path. Nothing is sent until
+    the publisher has had its required subscribers once (start-up: the plant's re-send
+    brings the step back once they have matched); after that a subscriber that dies does
+    not silence the answers the others still need.
 
     :param publisher: rclpy publisher of the answers
     :param required_subscribers: subscriber count to wait for before answering
+    :param lookahead: steps answered ahead of the one asked for [steps]
     """
 
-    def __init__(self, publisher, required_subscribers):
+    def __init__(self, publisher, required_subscribers, lookahead=0):
         self.publisher = publisher
         self.required_subscribers = required_subscribers
+        self.lookahead = lookahead
         self.last_step = -1
+        self.sent_through = -1
         self.published = 0
-        self._message = None
+        self._messages = {}  # step: message, for the steps a repeat may ask again
 
     def answer(self, step, make_message):
         """
-        Publish the message of ``step``, made by ``make_message(step)`` the first time.
+        Publish the messages of ``step`` … ``step + lookahead``, made the first time only.
 
+        Steps already sent ahead are not sent again unless ``step`` is a repeat (not newer
+        than the last step answered), which re-sends them all.
+
+        :param make_message: callable(step) returning the message of a step
         :return: whether a message was published
         """
         if not self.published and (
                 self.publisher.get_subscription_count() < self.required_subscribers):
             return False
-        if step != self.last_step:
-            self._message = make_message(step)
+        if step <= self.last_step:  # a repeat: everything it asks for again, if still held
+            due = [k for k in range(step, step + self.lookahead + 1) if k in self._messages]
+        else:
+            due = list(range(max(step, self.sent_through + 1), step + self.lookahead + 1))
+            for k in due:
+                self._messages[k] = make_message(k)
+            for stale in [k for k in self._messages if k < step]:
+                del self._messages[stale]
+            self.sent_through = max(self.sent_through, step + self.lookahead)
             self.last_step = step
-        self.publisher.publish(self._message)
-        self.published += 1
+        for k in due:
+            self.publisher.publish(self._messages[k])
+            self.published += 1
         return True

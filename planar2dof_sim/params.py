@@ -61,6 +61,7 @@ class ParamSpec:
     :param choices: accepted strings (string parameters only)
     :param per: ``'link'`` for an array with one value per link/joint, ``'list'`` for a
         free-length array, None for a scalar
+    :param integer: whole numbers only (returned as int)
     """
 
     name: str
@@ -72,6 +73,7 @@ class ParamSpec:
     maximum: float = None
     choices: tuple = ()
     per: str = None
+    integer: bool = False
 
     @property
     def is_array(self):
@@ -82,7 +84,7 @@ class ParamSpec:
         """Describe the accepted values in words, e.g. ``must be a finite number > 0 [kg]``."""
         if self.choices:
             return 'must be one of ' + ', '.join(repr(c) for c in self.choices)
-        words = ['must be a finite number']
+        words = ['must be an integer' if self.integer else 'must be a finite number']
         if self.minimum is not None:
             words.append(('>= ' if self.minimum_inclusive else '> ') + f'{self.minimum:g}')
         if self.maximum is not None:
@@ -94,6 +96,8 @@ class ParamSpec:
             return type(value) is type(self.choices[0]) and value in self.choices
         # bool is a Real subclass, but True as a mass is a configuration mistake.
         if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+            return False
+        if self.integer and value != int(value):
             return False
         if self.minimum is not None and (value < self.minimum or (
                 value == self.minimum and not self.minimum_inclusive)):
@@ -110,7 +114,9 @@ class ParamSpec:
             if not self._accepts(value):
                 raise ParameterError(f'{self.name} = {value!r} is out of range: '
                                      f'{self.constraint()}')
-            return value if self.choices else float(value)
+            if self.choices:
+                return value
+            return int(value) if self.integer else float(value)
         if not isinstance(value, (list, tuple, np.ndarray, array.array)):
             raise ParameterError(f'{self.name} = {value!r} must be a list of numbers; '
                                  f'each {self.constraint()}')
@@ -211,6 +217,11 @@ SCHEMA = {spec.name: spec for spec in (
               'watchdog: wall time after which a joint without commands is silent (realtime: '
               'safe torque 0 N·m; lockstep: reported while the plant waits)',
               minimum=0.0, minimum_inclusive=False),
+    ParamSpec('plant.realtime_priority', 50, '',
+              'realtime mode: SCHED_FIFO priority of the plant thread that steps the model (1 '
+              '… 99, as ros2_control\'s thread_priority; 0 keeps the normal scheduler); where '
+              'the system refuses it, the plant says so once and runs without',
+              minimum=0, maximum=99, integer=True),
     ParamSpec('plant.marker_period', 0.02, 's',
               'sim-time interval of the /visualization_markers array (rounded to whole '
               'control periods)', minimum=0.0, minimum_inclusive=False),

@@ -22,6 +22,7 @@ control period with the latest command of each joint (zero-order hold).
 """
 
 import math
+import os
 import sys
 import time
 
@@ -83,10 +84,33 @@ class Plant(Node):
         self._resend_timer = None
         self._realtime_timer = None
         self.period_clock = PeriodStatistics(self.n_steps)
+        if self.values['plant.mode'] == 'realtime':
+            self._raise_priority(self.values['plant.realtime_priority'])
         self.get_logger().info(
             f'plant: {self.chain.n_links} links, mode {self.values["plant.mode"]}, '
             f'control period {self.dt * 1e3:g} ms, run {self.values["run_duration"]:g} s, '
             f'integrator {self.values["integrator.method"]}; waiting for the node set')
+
+    def _raise_priority(self, priority):
+        """
+        Put this thread under SCHED_FIFO at ``priority`` (0: leave the scheduler alone).
+
+        Called before the executor exists: the executor's timer thread, created from this
+        one, inherits the policy. Other processes on the same cores (the PIDs, the planner)
+        then no longer delay a step by a time slice (measured: 77 % of periods within ±10 %
+        of 1 ms without, 95 % with, on 2 cores shared by the whole node set).
+        """
+        if priority == 0:
+            return
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except OSError as error:  # EPERM without CAP_SYS_NICE or an rtprio limit
+            self.get_logger().warning(
+                f'plant: plant.realtime_priority = {priority}: SCHED_FIFO refused '
+                f'({error.strerror}); stepping under the normal scheduler (allow it with '
+                'CAP_SYS_NICE or an rtprio limit in /etc/security/limits.conf, or set 0)')
+            return
+        self.get_logger().info(f'plant: stepping thread under SCHED_FIFO, priority {priority}')
 
     def _own_topics(self):
         return [interface.CLOCK, interface.JOINT_STATES, interface.LINK_POSES,
@@ -242,11 +266,12 @@ class Plant(Node):
         out = self.chain.outputs(self.state, self.applied)
         self._last_outputs = out
         publish = self._topic_publishers
-        publish[interface.CLOCK.name].publish(Clock(clock=stamp))
+        # The state first: the PIDs compute while the rest is published.
         joint_state = JointState(name=self.joint_names, position=out.joint_angles.tolist(),
                                  velocity=out.joint_rates.tolist(), effort=list(self.applied))
         joint_state.header.stamp = stamp
         publish[interface.JOINT_STATES.name].publish(joint_state)
+        publish[interface.CLOCK.name].publish(Clock(clock=stamp))
         poses = PoseArray(poses=[Pose(position=Point(x=p[0], y=p[1], z=p[2]),
                                       orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
                                  for p, q in zip(out.cm_positions.tolist(),

@@ -15,8 +15,10 @@
 """
 ``trajectory``: streams the cubic via-point setpoints and publishes the whole plan once.
 
-For every /clock step it publishes the setpoint (q, q̇, q̈ per joint) for that sim time,
-stamped with it; a step seen again (the plant re-sending) gets the same message again.
+For every /clock step k it publishes the setpoint (q, q̇, q̈ per joint) of step k + 1, stamped
+with its sim time (at the first step, that of step 0 too): setpoints depend on time alone,
+so each is ready before the state it goes with. A step seen again (the plant re-sending)
+gets the same messages again.
 """
 
 import sys
@@ -47,8 +49,10 @@ class Trajectory(Node):
         setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
                                           interface.SETPOINT.qos)
         # Every PID, and the recorder when there is one, must hear every setpoint.
+        # The setpoint of step k + 1 goes out with that of step k: the PIDs hold it when
+        # the state of k + 1 arrives, so the planner is off the lockstep's critical path.
         self.reply = interface.StepReply(setpoints, self.plan.n_joints
-                                         + int(self.values['wait_for_recorder']))
+                                         + int(self.values['wait_for_recorder']), lookahead=1)
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,

@@ -59,6 +59,8 @@ def test_defaults_are_the_papers_tables():
     ({'trajectory.via': [0.1, 0.2, 0.3]}, r'trajectory\.via has 3 values'),
     ({'link.mas': [1.0, 0.1]}, r"unknown parameter 'link\.mas'"),
     ({'link.mass': 1.0}, r'link\.mass = 1\.0 must be a list of numbers'),
+    ({'plant.realtime_priority': 50.5}, r'realtime_priority = 50\.5 .*must be an integer >= 0'),
+    ({'plant.realtime_priority': 100}, r'realtime_priority = 100 .* and <= 99'),
 ])
 def test_bad_values_name_the_field_and_range(override, message):
     """Prove each bad value is refused with the parameter's name and its accepted range."""

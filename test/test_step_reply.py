@@ -1,0 +1,105 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Lockstep answers (interface.StepReply), without DDS: what is sent, once, and again.
+
+A recording publisher stands in for rclpy's; messages are made by a counter, so a test can
+tell a message made twice from one sent twice.
+"""
+
+from planar2dof_sim.interface import StepReply
+
+
+class RecordingPublisher:
+    """Publisher double: keeps what is published and reports a subscriber count."""
+
+    def __init__(self, subscribers=1):
+        self.subscribers = subscribers
+        self.sent = []
+
+    def get_subscription_count(self):
+        """Return the subscriber count the test set."""
+        return self.subscribers
+
+    def publish(self, message):
+        """Keep the message."""
+        self.sent.append(message)
+
+
+class Maker:
+    """make_message double: returns (step, how many messages were made before)."""
+
+    def __init__(self):
+        self.made = []
+
+    def __call__(self, step):
+        """Make the message of ``step``."""
+        self.made.append(step)
+        return (step, len(self.made))
+
+
+def test_a_repeat_resends_the_same_message_without_making_it_again():
+    """Prove the PID case (no lookahead): each step is made once; a repeat sends it again."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1)
+    for step in (0, 0, 1, 1, 1, 2):
+        assert reply.answer(step, make)
+    assert make.made == [0, 1, 2]
+    assert publisher.sent == [(0, 1), (0, 1), (1, 2), (1, 2), (1, 2), (2, 3)]
+    assert reply.published == 6 and reply.last_step == 2
+
+
+def test_skipped_steps_are_never_made():
+    """Prove a jump (a controller restarted mid-run) makes only the step asked for."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1)
+    reply.answer(3, make)
+    reply.answer(7, make)
+    assert make.made == [3, 7] and [m[0] for m in publisher.sent] == [3, 7]
+
+
+def test_lookahead_sends_the_next_step_once_and_repeats_send_both():
+    """Prove the planner case: step k brings k + 1 along; a repeat of k sends k and k + 1."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1, lookahead=1)
+    reply.answer(0, make)  # the first answer: steps 0 and 1
+    reply.answer(1, make)  # step 1 went out already: only 2
+    reply.answer(1, make)  # the plant re-sent step 1: 1 and 2 again, not remade
+    reply.answer(2, make)
+    assert make.made == [0, 1, 2, 3]
+    assert [m[0] for m in publisher.sent] == [0, 1, 2, 1, 2, 3]
+    assert publisher.sent[3] == publisher.sent[1]  # the very message sent before
+
+
+def test_an_old_step_arriving_late_sends_only_what_is_still_held():
+    """Prove a stale repeat neither fails nor remakes a step already dropped."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1, lookahead=1)
+    for step in (0, 1, 2):
+        reply.answer(step, make)
+    sent = len(publisher.sent)
+    reply.answer(0, make)  # steps 0 and 1 are no longer held
+    assert make.made == [0, 1, 2, 3] and len(publisher.sent) == sent
+
+
+def test_nothing_is_sent_before_the_required_subscribers_matched_once():
+    """Prove the start-up wait, and that a subscriber lost later does not silence answers."""
+    publisher, make = RecordingPublisher(subscribers=1), Maker()
+    reply = StepReply(publisher, 2)
+    assert not reply.answer(0, make) and publisher.sent == [] and make.made == []
+    publisher.subscribers = 2
+    assert reply.answer(0, make)
+    publisher.subscribers = 1
+    assert reply.answer(1, make) and [m[0] for m in publisher.sent] == [0, 1]
