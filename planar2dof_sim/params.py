@@ -219,7 +219,7 @@ SCHEMA = {spec.name: spec for spec in (
               minimum=0.0, minimum_inclusive=False),
     ParamSpec('plant.realtime_priority', 50, '',
               'realtime mode: SCHED_FIFO priority of the plant thread that steps the model (1 '
-              '… 99, as ros2_control\'s thread_priority; 0 keeps the normal scheduler); where '
+              "… 99, as ros2_control's thread_priority; 0 keeps the normal scheduler); where "
               'the system refuses it, the plant says so once and runs without',
               minimum=0, maximum=99, integer=True),
     ParamSpec('plant.marker_period', 0.02, 's',
