@@ -19,7 +19,7 @@ Run the fault-injection tests and print README's Reliability table from what the
 
 Each row is written by the test that injected the fault (the ``reliability`` fixture of
 test/conftest.py), so the table shows only what passed tests measured. ``--quick`` leaves
-out the ten-minute load test.
+out the 60 s load test (about two minutes).
 """
 
 import argparse
@@ -42,11 +42,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--quick', action='store_true', help='skip the 60 s load test')
     args = parser.parse_args()
-    tests = [t for t in TESTS if (ROOT / t.split('::')[0]).exists()]
+    tests = [t for t in TESTS if not (args.quick and t == 'test/test_load.py')]
     with tempfile.TemporaryDirectory() as folder:
         log = Path(folder) / 'rows.jsonl'
         os.environ['PLANAR2DOF_RELIABILITY_LOG'] = str(log)
-        os.environ['PLANAR2DOF_LOAD_TEST'] = '0' if args.quick else '1'
         status = pytest.main(['-q', '-p', 'no:cacheprovider', '--rootdir', str(ROOT)]
                              + [str(ROOT / t) for t in tests])
         rows = [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []

@@ -17,8 +17,9 @@
 
 Lockstep (default): the plant publishes the state of step k, waits until it holds the
 effort command of every joint stamped for step k, integrates one control period with those
-efforts held, and publishes step k + 1. Realtime: a wall-clock timer steps the model every
-control period with the latest command of each joint (zero-order hold).
+efforts held, and publishes step k + 1. Realtime: once every joint has answered step 0, a
+wall-clock timer steps the model every control period with the latest command of each
+joint (zero-order hold).
 """
 
 import math
@@ -131,7 +132,6 @@ class Plant(Node):
         return recorder
 
     def _try_start(self):
-        lockstep = self.values['plant.mode'] == 'lockstep'
         # Both modes start with the controllers and the planner matched: a realtime run
         # that began before discovery finished would spend its first seconds uncontrolled.
         if self.count_publishers(interface.EFFORT_COMMANDS.name) < len(self.joint_names):
@@ -148,10 +148,10 @@ class Plant(Node):
         self._topic_publishers[interface.RUN_PARAMETERS.name].publish(
             String(data=params.ros_parameter_file(self.values)))
         self._publish_state()
-        if lockstep:
-            self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
-        else:
-            self._realtime_timer = self.create_timer(self.dt, self._advance)
+        # Realtime too waits, re-sending step 0, until every joint has answered it once: a
+        # controller matched but still discovering its own subscribers would otherwise leave
+        # its joint at the safe torque for the first seconds.
+        self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
 
     def _on_command(self, msg):
         lockstep = self.values['plant.mode'] == 'lockstep'
@@ -163,6 +163,11 @@ class Plant(Node):
             self._report()
         elif lockstep and self.gate.complete():
             self._advance()
+        elif not lockstep and self._realtime_timer is None and self.gate.complete():
+            self._resend_timer.cancel()
+            self._run_started = time.monotonic()
+            self.get_logger().info('plant: every joint commanding, realtime stepping starts')
+            self._realtime_timer = self.create_timer(self.dt, self._advance)
 
     def _advance(self):
         if self.done:
@@ -201,8 +206,10 @@ class Plant(Node):
             return
         now = time.monotonic()
         waiting = [name for name in self.joint_names if name not in self.gate.pending]
+        lockstep = self.values['plant.mode'] == 'lockstep'
         self._watch([name for name in self.gate.silent(now, since=self._step_started)
-                     if name in waiting], f'lockstep waits at step {self.step}')
+                     if name in waiting], f'lockstep waits at step {self.step}' if lockstep
+                    else 'realtime stepping waits for its first command')
         if now - self._step_started >= RESEND_PERIOD:
             self._publish_state()
 

@@ -126,14 +126,12 @@ def kill_pid2_and_restart(after):
     return fault
 
 
-# Realtime runs on at RTF ~0.1 while the restarted PID discovers its peers (up to 3 s):
-# its run must outlast that for the restart to be seen.
+# Realtime runs on the wall clock (about 1 s per simulated s) while the restarted PID
+# discovers its peers (up to 3 s): its run must outlast the kill, the 0.5 s timeout, the
+# 0.5 s before the restart and that discovery.
 @pytest.mark.parametrize('mode, domain_id, says, duration', [
     ('lockstep', 121, 'lockstep waits at step', SHORT),
-    pytest.param('realtime', 122, 'applying the safe torque 0 N·m', 1.5, marks=pytest.mark.skipif(
-        os.environ.get('PLANAR2DOF_LOAD_TEST') != '1',
-        reason='realtime at RTF ~0.1 on 2 cores is timing-dependent (1 failure in 4 runs '
-        'here): PLANAR2DOF_LOAD_TEST=1 (bench/reliability.py)')),
+    ('realtime', 122, 'applying the safe torque 0 N·m', 8.0),
 ])
 def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id, says,
                                                       duration, reliability):
