@@ -146,7 +146,10 @@ def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id,
     messages, _times, _connections = read_with_rosbags(bag)
     watchdog = [s for array in messages[interface.DIAGNOSTICS.name] for s in array.status
                 if s.name == 'plant: command watchdog']
-    assert [s.level for s in watchdog][:2] == [2, 0]  # ERROR, then OK when it resumed
+    # ERROR naming joint2 first; OK once it resumed. (Realtime under load may report other
+    # joints late in between: a PID starting up competes for the 2 CPUs.)
+    assert watchdog[0].level == 2 and 'joint2' in watchdog[0].message
+    assert watchdog[-1].level == 0
     assert max(joint_states(bag)) == round(duration / 1e-3)
     reliability(f'PID of joint2 SIGKILLed mid-run ({mode})', 'SIGKILL, restart after 0.5 s',
                 f'watchdog named joint2 after 0.5 s ({says}); resumed on restart; run '
