@@ -50,8 +50,12 @@ import mujoco_reference  # noqa: E402
 import node_set_bench  # noqa: E402
 import recorder_throughput  # noqa: E402
 
-#: Methods tried for the offline maneuver (METHOD or METHOD@max_step), fastest first wins.
-MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1.25e-4')
+#: Methods tried for the offline maneuver (METHOD or METHOD@max_step); the fastest within
+#: bench_core.ANGLE_BOUND of the tight run wins. RK4's default max_step is 1.25e-4 s.
+MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1e-4')
+
+#: Runs of each maneuver; the shortest wall time counts (the others met a busier machine).
+REPEATS = 3
 
 
 class Table:
@@ -82,21 +86,26 @@ class Table:
 def offline(values, table):
     """Figures 1 and 2: right-hand side and offline maneuver against MuJoCo."""
     arm = mujoco_reference.build_model(values)
-    ours_us = bench_core.rhs_microseconds(values)[0]
+    ours_us, compiled_us = bench_core.rhs_microseconds(values)
     mujoco_us = mujoco_reference.rhs_microseconds(arm)
-    table.add('1. right-hand side [µs/eval]', f'{ours_us:.2f}', f'{mujoco_us:.2f} (MuJoCo '
-              'mj_forward)', f'{ours_us / mujoco_us:.2f}', 'none set')
+    table.add('1. right-hand side [µs/eval], called from Python', f'{ours_us:.2f}',
+              f'{mujoco_us:.2f} (MuJoCo mj_forward)', f'{ours_us / mujoco_us:.2f}', 'none set')
+    stage_us = mujoco_reference.rk4_stage_microseconds(arm)
+    table.add('1. right-hand side [µs/eval], inside the integrator', f'{compiled_us:.2f}',
+              f'{stage_us:.2f} (MuJoCo RK4 stage)', f'{compiled_us / stage_us:.2f}', 'none set')
     reference = bench_core.reference_values(values, 'compiled')
     _, reference_q = bench_core.flexible_maneuver(reference)
     best = None
     for spec in MANEUVER_METHODS:
-        wall, q = bench_core.flexible_maneuver(bench_core.method_values(values, spec))
+        runs = [bench_core.flexible_maneuver(bench_core.method_values(values, spec))
+                for _ in range(REPEATS)]
+        wall, q = min(run[0] for run in runs), runs[0][1]  # reruns are bit-identical
         error = float(np.max(np.abs(q - reference_q)))
         table.note(f'offline {spec}: {wall:.3f} s, max |Δθ| {error:.1e} rad against '
                    f'{reference["integrator.method"]} rtol {reference["integrator.rtol"]:g}')
         if error < bench_core.ANGLE_BOUND and (best is None or wall < best[1]):
             best = (spec, wall, error, q)
-    mujoco_runs = [mujoco_reference.run_maneuver(values, arm) for _ in range(3)]
+    mujoco_runs = [mujoco_reference.run_maneuver(values, arm) for _ in range(REPEATS)]
     mujoco_wall = min(run[0] for run in mujoco_runs)
     difference = float(np.max(np.abs(mujoco_runs[0][2] - reference_q)))
     if best is None:
