@@ -19,6 +19,7 @@ The pattern of ros2/examples ``rclpy/topics``: init, build the node, spin, and l
 quietly on SIGINT/SIGTERM (KeyboardInterrupt or ExternalShutdownException).
 """
 
+import gc
 import sys
 import time
 
@@ -83,6 +84,19 @@ def bounded_spin(node, until=None):
         executor.remove_node(node)
 
 
+def freeze_start_up_objects():
+    """
+    Exempt everything alive after start-up from the garbage collector's full collections.
+
+    The imported modules (numpy, scipy, numba's compiled code, rclpy, the message types)
+    leave some 140 000 tracked objects, and one full (generation 2) collection over them
+    took 61 ms here: a stall of 61 control periods whenever it came. Frozen, the same
+    collection takes microseconds; what a step allocates and frees is still collected.
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def run(name, make_node, spin=bounded_spin, args=None):
     """
     Run a node until ``spin`` returns or a signal arrives; return the exit status.
@@ -98,6 +112,7 @@ def run(name, make_node, spin=bounded_spin, args=None):
     status = 0
     try:
         node = make_node()
+        freeze_start_up_objects()
         status = spin(node) or 0
     except ValueError as error:  # ParameterError, TrajectoryError: one line naming the field
         print(f'{name}: {error}', file=sys.stderr)

@@ -279,27 +279,34 @@ class Plant(Node):
         joint_state.header.stamp = stamp
         publish[interface.JOINT_STATES.name].publish(joint_state)
         publish[interface.CLOCK.name].publish(Clock(clock=stamp))
-        poses = PoseArray(poses=[Pose(position=Point(x=p[0], y=p[1], z=p[2]),
-                                      orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
-                                 for p, q in zip(out.cm_positions.tolist(),
-                                                 out.link_orientations.tolist())])
-        poses.header.stamp, poses.header.frame_id = stamp, 'world'
-        publish[interface.LINK_POSES.name].publish(poses)
-        publish[interface.LINK_MOMENTA.name].publish(_matrix(out.link_momenta,
-                                                             ('link', 'component')))
-        tip = PointStamped(point=Point(x=out.end_effector[0], y=out.end_effector[1],
-                                       z=out.end_effector[2]))
-        tip.header.stamp, tip.header.frame_id = stamp, 'world'
-        publish[interface.END_EFFECTOR.name].publish(tip)
-        energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
-        publish[interface.ENERGY.name].publish(_matrix(np.array([energy]), ('sample', 'value')))
+        # A message nobody subscribes to is not built: without a recorder the lockstep loop
+        # would spend most of the plant's step on them.
+        if publisher := self._listened(interface.LINK_POSES):
+            poses = PoseArray(poses=[
+                Pose(position=Point(x=p[0], y=p[1], z=p[2]),
+                     orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
+                for p, q in zip(out.cm_positions.tolist(), out.link_orientations.tolist())])
+            poses.header.stamp, poses.header.frame_id = stamp, 'world'
+            publisher.publish(poses)
+        if publisher := self._listened(interface.LINK_MOMENTA):
+            publisher.publish(_matrix(out.link_momenta, ('link', 'component')))
+        if publisher := self._listened(interface.END_EFFECTOR):
+            tip = PointStamped(point=Point(x=out.end_effector[0], y=out.end_effector[1],
+                                           z=out.end_effector[2]))
+            tip.header.stamp, tip.header.frame_id = stamp, 'world'
+            publisher.publish(tip)
+        if publisher := self._listened(interface.ENERGY):
+            energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
+            publisher.publish(_matrix(np.array([energy]), ('sample', 'value')))
         for name, force, torque in zip(self.joint_names, out.reaction_forces.tolist(),
                                        out.reaction_torques.tolist()):
-            wrench = WrenchStamped()
-            wrench.header.stamp, wrench.header.frame_id = stamp, name
-            (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
-            (wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z) = torque
-            publish[f'/{name}/reaction'].publish(wrench)
+            if publisher := self._listened(interface.reaction_topic(name)):
+                wrench = WrenchStamped()
+                wrench.header.stamp, wrench.header.frame_id = stamp, name
+                (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
+                (wrench.wrench.torque.x, wrench.wrench.torque.y,
+                 wrench.wrench.torque.z) = torque
+                publisher.publish(wrench)
         new_marker_step = self.step != self.marker_step and (
             self.step % self.marker_every == 0 or self.step >= self.n_steps)
         if new_marker_step:  # a re-sent step would put its point in the trail twice
@@ -308,6 +315,11 @@ class Plant(Node):
             self.marker_arrays += 1
         self.published += 1
         self._step_started = time.monotonic()
+
+    def _listened(self, topic):
+        """Return the publisher of an interface topic if it has a subscriber, else None."""
+        publisher = self._topic_publishers[topic.name]
+        return publisher if publisher.get_subscription_count() else None
 
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""

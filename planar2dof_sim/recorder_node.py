@@ -68,7 +68,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
 from . import bag, interface
-from .node_main import bounded_spin
+from .node_main import bounded_spin, freeze_start_up_objects
 from .params import ParameterError
 
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
@@ -364,6 +364,7 @@ def main(args=None):
     status = 0
     try:
         node = Recorder()
+        freeze_start_up_objects()
         bounded_spin(node)
     except ParameterError:
         status = EXIT_BAD_PARAMETER  # already logged by Recorder
