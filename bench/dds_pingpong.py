@@ -272,6 +272,26 @@ def remove_orphaned_shm(before):
     return orphaned
 
 
+def stop_process(process, timeout=EXIT_TIMEOUT):
+    """
+    Stop a child with SIGINT, then SIGTERM, then SIGKILL, each given ``timeout`` [s].
+
+    :return: whether it took SIGKILL (its Fast DDS shared-memory files may be left behind)
+    """
+    killed = False
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        if process.poll() is not None:
+            break
+        killed = sig == signal.SIGKILL
+        process.send_signal(signal.SIGCONT)  # a stopped process would not exit
+        process.send_signal(sig)
+        try:
+            process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            continue
+    return killed
+
+
 class _Child:
     """A benchmark process whose stdout is read line by line, and that is always reaped."""
 
@@ -298,16 +318,7 @@ class _Child:
         """Stop with SIGINT, then SIGTERM, then SIGKILL; return the rest of its stdout."""
         if self.collected:
             return ''
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            if self.process.poll() is not None:
-                break
-            self.killed = sig == signal.SIGKILL
-            self.process.send_signal(signal.SIGCONT)  # a stopped process would not exit
-            self.process.send_signal(sig)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                continue
+        self.killed = stop_process(self.process, timeout)
         return self.finish(timeout)
 
     def finish(self, timeout=EXIT_TIMEOUT):

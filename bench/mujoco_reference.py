@@ -65,6 +65,8 @@ from planar2dof_sim.model.rigid_link import cylinder_principal_moments
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 from test_model import static_equilibrium  # noqa: E402  (the tests' static solution)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_core import median_microseconds  # noqa: E402, I100  (the script beside this one)
 
 #: MuJoCo integration step [s]. Measured on the default parameters: RK4 is unstable at
 #: 200 µs (the joint 1 tilt damper, c_tilt / J ~ 10⁴ 1/s, is the stiffest term) and at
@@ -218,16 +220,6 @@ def run_maneuver(values, arm=None):
     return wall, np.arange(n_steps + 1) * dt, q
 
 
-def _median_us(function, calls, repeats):
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(calls):
-            function()
-        samples.append((time.perf_counter() - start) / calls * 1e6)
-    return statistics.median(samples)
-
-
 def deflect(arm, seed=1):
     """Put the arm in a moving, deflected state (every qpos and qvel perturbed)."""
     rng = np.random.default_rng(seed)
@@ -246,7 +238,7 @@ def rhs_microseconds(arm, calls=20000, repeats=5):
     saved = data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()
     deflect(arm)
     try:
-        return _median_us(lambda: mujoco.mj_forward(model, data), calls, repeats)
+        return median_microseconds(lambda: mujoco.mj_forward(model, data), calls, repeats)
     finally:
         data.qpos[:], data.qvel[:], data.ctrl[:] = saved
         mujoco.mj_forward(model, data)

@@ -55,13 +55,15 @@ import os
 from pathlib import Path
 import queue
 import shutil
-import signal
 import statistics
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from dds_pingpong import remove_orphaned_shm, stop_process  # noqa: E402  (beside this one)
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDER = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim' / 'recorder'
@@ -272,16 +274,7 @@ class _Process:
 
     def stop(self, timeout=EXIT_TIMEOUT):
         """SIGINT, then SIGTERM, then SIGKILL until it exits; return the exit status."""
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            if self.process.poll() is not None:
-                break
-            self.killed = sig == signal.SIGKILL
-            self.process.send_signal(signal.SIGCONT)  # a stopped process would not exit
-            self.process.send_signal(sig)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                continue
+        self.killed = stop_process(self.process, timeout)
         status = self.process.wait()
         self._reader.join(timeout)
         self.process.stdout.close()
@@ -368,8 +361,6 @@ def trial(rate, seconds=4.0, domain_id=DEFAULT_DOMAIN_ID, compression='zstd',
             child.stop()  # a no-op but reaping and closing once it has exited
         shutil.rmtree(folder, ignore_errors=True)
         if any(child.killed for child in children):
-            sys.path.insert(0, str(Path(__file__).resolve().parent))
-            from dds_pingpong import remove_orphaned_shm
             removed = remove_orphaned_shm(shm_before)
             print(f'killed a process; removed {len(removed)} orphaned shm files',
                   file=sys.stderr)

@@ -265,18 +265,10 @@ class SerialChain:
         return cls(links, joints)
 
     def _state(self, x):
-        x = np.ascontiguousarray(x, dtype=np.float64)
-        if x.shape != (self.state_size,):
-            raise ValueError(f'the state must have {self.state_size} entries; got shape '
-                             f'{x.shape}')
-        return x
+        return _float_vector(x, self.state_size, 'the state')
 
     def _torques(self, motor_torques):
-        tau = np.ascontiguousarray(motor_torques, dtype=np.float64)
-        if tau.shape != (self.n_links,):
-            raise ValueError(f'motor_torques must have {self.n_links} entries; got shape '
-                             f'{tau.shape}')
-        return tau
+        return _float_vector(motor_torques, self.n_links, 'motor_torques')
 
     def initial_state(self, joint_angles):
         """
@@ -378,3 +370,11 @@ class SerialChain:
         """Renormalise every link quaternion in place (integration drifts their norm)."""
         normalise_quaternions(x, self.n_links)
         return x
+
+
+def _float_vector(values, size, what):
+    """Return ``values`` as a contiguous float64 vector of ``size`` entries (for compiled code)."""
+    vector = np.ascontiguousarray(values, dtype=np.float64)
+    if vector.shape != (size,):
+        raise ValueError(f'{what} must have {size} entries; got shape {vector.shape}')
+    return vector
