@@ -37,6 +37,8 @@ while [ $# -gt 0 ]; do
 done
 cd "$root"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# The run's own domain unless the caller chose one (then `ros2 topic echo` there sees it).
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-60}"
 ./scripts/setup.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
