@@ -67,14 +67,18 @@ class ArmMarkers:
             points.append(centre + quaternion.to_matrix(q) @ link.distal.offset_b)
         return points
 
+    def note(self, outputs):
+        """Add the end effector of one instant to the trail, building nothing."""
+        self.trail.append(_point(outputs.end_effector))
+
     def build(self, outputs, stamp):
         """
-        Return the MarkerArray for one instant.
+        Return the MarkerArray for one instant (its end effector joins the trail).
 
         :param outputs: :class:`~planar2dof_sim.model.chain.ChainOutputs`
         :param stamp: builtin_interfaces/Time of the markers
         """
-        self.trail.append(_point(outputs.end_effector))
+        self.note(outputs)
         markers = []
         for i, (link, centre, q) in enumerate(zip(self.chain.links, outputs.cm_positions,
                                                   outputs.link_orientations)):

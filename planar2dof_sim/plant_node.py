@@ -310,9 +310,12 @@ class Plant(Node):
         new_marker_step = self.step != self.marker_step and (
             self.step % self.marker_every == 0 or self.step >= self.n_steps)
         if new_marker_step:  # a re-sent step would put its point in the trail twice
-            publish[interface.MARKERS.name].publish(self.markers.build(out, stamp))
+            if publisher := self._listened(interface.MARKERS):
+                publisher.publish(self.markers.build(out, stamp))
+                self.marker_arrays += 1
+            else:  # the trail stays whole for a viewer that subscribes later
+                self.markers.note(out)
             self.marker_step = self.step
-            self.marker_arrays += 1
         self.published += 1
         self._step_started = time.monotonic()
 

@@ -92,3 +92,14 @@ def test_trail_keeps_the_latest_points():
     for _ in range(5):
         array = markers.build(out, None)
     assert len(array.markers[-1].points) == 3
+
+
+def test_noted_instants_join_the_trail_of_the_next_array():
+    """Prove note() (the plant's marker steps nobody watches) keeps the trail whole."""
+    chain, out, _values = arm_state((0.3, 0.4), settle=0.0)
+    watched, unwatched = ArmMarkers(chain), ArmMarkers(chain)
+    for _ in range(4):
+        watched.build(out, None)
+        unwatched.note(out)
+    assert unwatched.build(out, None) == watched.build(out, None)
+    assert len(watched.trail) == len(unwatched.trail) == 5
