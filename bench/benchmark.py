@@ -38,6 +38,7 @@ count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
 
 import argparse
 from pathlib import Path
+import statistics
 import sys
 
 import numpy as np
@@ -54,7 +55,8 @@ import recorder_throughput  # noqa: E402
 #: bench_core.ANGLE_BOUND of the tight run wins. RK4's default max_step is 1.25e-4 s.
 MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1e-4')
 
-#: Runs of each maneuver; the shortest wall time counts (the others met a busier machine).
+#: Runs of each measurement: the shortest maneuver counts (the others met a busier machine),
+#: the median for the node set and its references.
 REPEATS = 3
 
 
@@ -122,26 +124,44 @@ def offline(values, table):
 def closed_loop_over_dds(values, table):
     """Figures 3 to 5: lockstep, realtime and recorder."""
     duration = values['run_duration']
-    pingpong = dds_pingpong.round_trips_per_second('events')
-    lockstep = node_set_bench.run('lockstep', duration)
+    # Alternated, so that a busy spell of the shared machine hits project and reference alike;
+    # medians over the runs.
+    pingpongs, lockstep_runs = [], []
+    for _ in range(REPEATS):
+        pingpongs.append(dds_pingpong.round_trips_per_second('events'))
+        lockstep_runs.append(node_set_bench.run('lockstep', duration))
+    pingpong = statistics.median(pingpongs)
+    lockstep = sorted(lockstep_runs, key=lambda run: run['steps_per_second'])[REPEATS // 2]
+    rates = ', '.join(f'{run["steps_per_second"]:.0f}' for run in lockstep_runs)
     table.add('3. lockstep closed loop [steps/s]', f'{lockstep["steps_per_second"]:.0f}',
               f'{pingpong:.0f} (ping-pong round trips/s)',
               f'{lockstep["steps_per_second"] / pingpong:.2f}', '≥ 0.5')
     table.add('3. lockstep real-time factor', f'{lockstep["real_time_factor"]:.2f}', '1',
               f'{lockstep["real_time_factor"]:.2f}', '≥ 1')
+    table.note(f'lockstep runs: {rates} steps/s; ping-pong runs: '
+               + ', '.join(f'{rate:.0f}' for rate in pingpongs) + ' round trips/s (medians '
+               'in the table)')
     cpu = ', '.join(f'{node} {share:.0f} %' for node, share in lockstep['cpu_percent'].items())
-    table.note(f'lockstep CPU per node (% of one core): {cpu}')
+    table.note(f'lockstep CPU per node (% of one core, median run): {cpu}')
 
-    bare = node_set_bench.timer_reference()
-    realtime = node_set_bench.run('realtime', duration, domain_id=node_set_bench.DOMAIN_REALTIME)
-    share = node_set_bench.within_share(realtime['periods'])
+    bare_runs, realtime_runs = [], []
+    for _ in range(REPEATS):
+        bare_runs.append(node_set_bench.timer_reference())
+        realtime_runs.append(node_set_bench.run('realtime', duration,
+                                                domain_id=node_set_bench.DOMAIN_REALTIME))
+    share = statistics.median(node_set_bench.within_share(run['periods'])
+                              for run in realtime_runs)
+    bare = statistics.median(node_set_bench.within_share(line) for line in bare_runs)
     table.add('4. realtime periods within ±10 % of 1 ms [%]', f'{share:.1f}',
-              f'{node_set_bench.within_share(bare):.1f} (bare EventsExecutor timer)',
-              f'{share / max(node_set_bench.within_share(bare), 1e-9):.2f}', '≥ 99 %')
-    table.note(f'realtime plant: {realtime["periods"]}')
-    table.note(f'bare timer: {bare}')
-    cpu = ', '.join(f'{node} {share:.0f} %' for node, share in realtime['cpu_percent'].items())
-    table.note(f'realtime CPU per node (% of one core): {cpu}')
+              f'{bare:.1f} (bare EventsExecutor timer)', f'{share / max(bare, 1e-9):.2f}',
+              '≥ 99 %')
+    for run in realtime_runs:
+        table.note(f'realtime plant: {run["periods"]}')
+    for line in bare_runs:
+        table.note(f'bare timer: {line}')
+    cpu = ', '.join(f'{node} {share:.0f} %'
+                    for node, share in realtime_runs[0]['cpu_percent'].items())
+    table.note(f'realtime CPU per node (% of one core, first run): {cpu}')
 
     recorded = node_set_bench.run('lockstep', duration, record=True,
                                   domain_id=node_set_bench.DOMAIN_RECORDED)
