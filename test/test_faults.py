@@ -38,6 +38,9 @@ from sensor_msgs.msg import JointState
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = 0.5  # [s] of sim time: enough steps for a fault to land mid-run
 FLOOD_RATE = 3000  # bad commands per second of wall time
+#: [s] of sim time of the flooded run: at a real-time factor above 1 it must outlast the
+#: flooder's own discovery (up to a few seconds) by several seconds of flooding.
+FLOOD_DURATION = 8.0
 
 
 def flood(domain_id, stop_event, sent):
@@ -80,8 +83,8 @@ def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
         thread.start()
 
     try:
-        bag, codes, logs = run_node_set(tmp_path, 120, ['-p', f'run_duration:={SHORT}'],
-                                        during)
+        bag, codes, logs = run_node_set(tmp_path, 120,
+                                        ['-p', f'run_duration:={FLOOD_DURATION}'], during)
     finally:
         stop_event.set()
         if thread.is_alive():
@@ -89,7 +92,7 @@ def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
     rate = sent[0] / sent[1]
     assert all(code == 0 for code in codes.values()), codes
     assert rate > 0.9 * FLOOD_RATE, f'the flood reached only {rate:.0f} messages/s'
-    record = closed_loop.run(params.load(overrides={'run_duration': SHORT}))
+    record = closed_loop.run(params.load(overrides={'run_duration': FLOOD_DURATION}))
     states = joint_states(bag)
     ros_q = np.array([states[k][0] for k in sorted(states)])
     assert np.max(np.abs(ros_q - record.q)) <= 1e-9  # not one bad command was applied
