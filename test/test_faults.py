@@ -130,11 +130,12 @@ def kill_pid2_and_restart(after):
 
 
 # Realtime runs on the wall clock (about 1 s per simulated s) while the restarted PID
-# discovers its peers (up to 3 s): its run must outlast the kill, the 0.5 s timeout, the
-# 0.5 s before the restart and that discovery.
+# starts (2 s under load) and discovers its peers (seen to take over 5 s on a busy fresh
+# CI machine): its run must outlast the kill, the 0.5 s timeout, the 0.5 s before the
+# restart and all of that.
 @pytest.mark.parametrize('mode, domain_id, says, duration', [
     ('lockstep', 121, 'lockstep waits at step', SHORT),
-    ('realtime', 122, 'applying the safe torque 0 N·m', 8.0),
+    ('realtime', 122, 'applying the safe torque 0 N·m', 20.0),
 ])
 def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id, says,
                                                       duration, reliability):
