@@ -23,7 +23,7 @@ import re
 import threading
 import time
 
-from node_set_runner import run_node_set
+from node_set_runner import joint_states, run_node_set
 from planar2dof_sim.bag import bag_message_counts
 
 LOAD_DURATION = 60.0  # [s] of sim time
@@ -57,7 +57,10 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
     counts = bag_message_counts(bag)
     plant = int(re.search(r'published (\d+) messages per topic',
                           (logs / 'plant.log').read_text()).group(1))
-    assert plant == round(LOAD_DURATION / 1e-3) + 1
+    # Every step is in the bag; a step the plant had to re-send (no answer within 0.25 s)
+    # counts twice in what it published, and the bag must hold those copies too.
+    steps = round(LOAD_DURATION / 1e-3) + 1
+    assert plant >= steps and sorted(joint_states(bag)) == list(range(steps))
     per_step = ['/clock', '/joint_states', '/link_poses', '/link_momenta', '/end_effector',
                 '/energy', '/joint1/reaction', '/joint2/reaction']
     assert all(counts[topic] == plant for topic in per_step), counts
