@@ -30,8 +30,11 @@ from std_msgs.msg import Bool, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-#: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends.
-STREAM_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+#: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends. A
+#: reliable writer drops what a subscriber has not acknowledged once its history is full:
+#: 1000 (1 s at 1 kHz) lets the recorder fall that far behind (a load test lost 10 messages
+#: in a row with 100).
+STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
 #: Published once, kept for late joiners (the plan, the end-of-run flag).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

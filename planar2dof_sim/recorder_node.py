@@ -30,7 +30,7 @@ it is finished, and a timer ends the chunk being filled every ``flush_interval``
 time. Lost are at most the messages received in the last ``flush_interval`` or the last
 ``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most
 ``history_depth`` delivered but not taken yet (a recorder that keeps up holds almost none),
-and the publisher's depth (100 for the streamed topics) not delivered yet. Measured
+and the publisher's depth (1000 for the streamed topics) not delivered yet. Measured
 (test_recorder_faults.py, ``history_depth`` 100, 2 CPUs shared with other test runs), two
 topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost per topic with the
 defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and no timer flush

@@ -45,6 +45,7 @@ import pytest
 import rclpy
 from rclpy.duration import Duration as RclpyDuration
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -65,8 +66,8 @@ ros_domain = test_recorder.ros_domain
 
 #: Messages per topic DDS may hold at a SIGKILL [messages]: the recorder's subscription
 #: history (delivered, not taken yet; the kill tests set history_depth to DEPTH) and the
-#: publisher's (not yet delivered), DEPTH each.
-DEPTH = interface.STREAM_QOS.depth
+#: publisher's (not yet delivered; these tests' publishers keep DEPTH), DEPTH each.
+DEPTH = 100
 CONTROL_PERIOD = 1e-3  # [s]: the simulation's 1 kHz steps
 KILL_TOPICS = ['/joint_states', '/effort_commands']
 KILL_STEPS = 1500  # 1.5 s at 1 kHz: three flush intervals and some
@@ -100,7 +101,10 @@ def _publishers(domain, topics):
     """
     node = domain.track(rclpy.create_node('faults_publisher', context=domain.context))
     table = {topic.name: topic for topic in interface.all_topics(2)}
-    publishers = {name: node.create_publisher(table[name].type, name, table[name].qos)
+    qos = {name: QoSProfile(history=table[name].qos.history, depth=DEPTH,
+                            reliability=table[name].qos.reliability,
+                            durability=table[name].qos.durability) for name in topics}
+    publishers = {name: node.create_publisher(table[name].type, name, qos[name])
                   for name in topics}
     for topic, publisher in publishers.items():
         domain.wait_matched(node, publisher)
