@@ -84,8 +84,10 @@ class Plant(Node):
         self._step_started = time.monotonic()
         self._resend_timer = None
         self._realtime_timer = None
-        self.period_clock = PeriodStatistics(self.n_steps)
-        if self.values['plant.mode'] == 'realtime':
+        self.lockstep = self.values['plant.mode'] == 'lockstep'
+        # Realtime only: the start of every step, preallocated for the whole run.
+        self.period_clock = None if self.lockstep else PeriodStatistics(self.n_steps)
+        if not self.lockstep:
             self._raise_priority(self.values['plant.realtime_priority'])
         self.get_logger().info(
             f'plant: {self.chain.n_links} links, mode {self.values["plant.mode"]}, '
@@ -154,16 +156,15 @@ class Plant(Node):
         self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
 
     def _on_command(self, msg):
-        lockstep = self.values['plant.mode'] == 'lockstep'
-        current = (self.step if self.started else -1) if lockstep else None
+        current = (self.step if self.started else -1) if self.lockstep else None
         reason = self.gate.offer(list(msg.name), list(msg.effort),
                                  interface.stamp_step(msg.header.stamp, self.dt), current,
                                  time.monotonic())
         if reason is not None:
             self._report()
-        elif lockstep and self.gate.complete():
+        elif self.lockstep and self.gate.complete():
             self._advance()
-        elif not lockstep and self._realtime_timer is None and self.gate.complete():
+        elif not self.lockstep and self._realtime_timer is None and self.gate.complete():
             self._resend_timer.cancel()
             self._run_started = time.monotonic()
             self.get_logger().info('plant: every joint commanding, realtime stepping starts')
@@ -172,7 +173,7 @@ class Plant(Node):
     def _advance(self):
         if self.done:
             return
-        if self.values['plant.mode'] == 'lockstep':
+        if self.lockstep:
             self.applied = self.gate.take()
         else:
             now = time.monotonic()
@@ -206,9 +207,8 @@ class Plant(Node):
             return
         now = time.monotonic()
         waiting = [name for name in self.joint_names if name not in self.gate.pending]
-        lockstep = self.values['plant.mode'] == 'lockstep'
         self._watch([name for name in self.gate.silent(now, since=self._step_started)
-                     if name in waiting], f'lockstep waits at step {self.step}' if lockstep
+                     if name in waiting], f'lockstep waits at step {self.step}' if self.lockstep
                     else 'realtime stepping waits for its first command')
         if now - self._step_started >= RESEND_PERIOD:
             self._publish_state()
@@ -260,7 +260,7 @@ class Plant(Node):
                                f'messages per topic, {self.marker_arrays} marker arrays; '
                                f'{STEPS_PER_SECOND} {self.step / wall:.1f}, real-time factor '
                                f'{self.step * self.dt / wall:.3f}')
-        if self.values['plant.mode'] == 'realtime':
+        if self.period_clock is not None:
             self.get_logger().info(f'plant: {self.period_clock.summary(self.dt)}')
 
     def flush(self, timeout=2.0):
@@ -281,26 +281,26 @@ class Plant(Node):
         publish[interface.CLOCK.name].publish(Clock(clock=stamp))
         # A message nobody subscribes to is not built: without a recorder the lockstep loop
         # would spend most of the plant's step on them.
-        if publisher := self._listened(interface.LINK_POSES):
+        if publisher := self._listened(interface.LINK_POSES.name):
             poses = PoseArray(poses=[
                 Pose(position=Point(x=p[0], y=p[1], z=p[2]),
                      orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
                 for p, q in zip(out.cm_positions.tolist(), out.link_orientations.tolist())])
             poses.header.stamp, poses.header.frame_id = stamp, 'world'
             publisher.publish(poses)
-        if publisher := self._listened(interface.LINK_MOMENTA):
+        if publisher := self._listened(interface.LINK_MOMENTA.name):
             publisher.publish(_matrix(out.link_momenta, ('link', 'component')))
-        if publisher := self._listened(interface.END_EFFECTOR):
+        if publisher := self._listened(interface.END_EFFECTOR.name):
             tip = PointStamped(point=Point(x=out.end_effector[0], y=out.end_effector[1],
                                            z=out.end_effector[2]))
             tip.header.stamp, tip.header.frame_id = stamp, 'world'
             publisher.publish(tip)
-        if publisher := self._listened(interface.ENERGY):
+        if publisher := self._listened(interface.ENERGY.name):
             energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
             publisher.publish(_matrix(np.array([energy]), ('sample', 'value')))
         for name, force, torque in zip(self.joint_names, out.reaction_forces.tolist(),
                                        out.reaction_torques.tolist()):
-            if publisher := self._listened(interface.reaction_topic(name)):
+            if publisher := self._listened(f'/{name}/reaction'):
                 wrench = WrenchStamped()
                 wrench.header.stamp, wrench.header.frame_id = stamp, name
                 (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
@@ -310,7 +310,7 @@ class Plant(Node):
         new_marker_step = self.step != self.marker_step and (
             self.step % self.marker_every == 0 or self.step >= self.n_steps)
         if new_marker_step:  # a re-sent step would put its point in the trail twice
-            if publisher := self._listened(interface.MARKERS):
+            if publisher := self._listened(interface.MARKERS.name):
                 publisher.publish(self.markers.build(out, stamp))
                 self.marker_arrays += 1
             else:  # the trail stays whole for a viewer that subscribes later
@@ -319,9 +319,9 @@ class Plant(Node):
         self.published += 1
         self._step_started = time.monotonic()
 
-    def _listened(self, topic):
-        """Return the publisher of an interface topic if it has a subscriber, else None."""
-        publisher = self._topic_publishers[topic.name]
+    def _listened(self, topic_name):
+        """Return the publisher of one of the plant's topics if it has a subscriber, else None."""
+        publisher = self._topic_publishers[topic_name]
         return publisher if publisher.get_subscription_count() else None
 
     def farewell(self):
