@@ -27,10 +27,12 @@ Two families of methods:
   the sub-step ``max_step``.
 - :data:`SCIPY_METHODS` call scipy's solve_ivp on the same compiled right-hand side.
 
-The default, RK4 with 1.25e-4 s sub-steps, is the fastest of them that keeps the joint
-angles of the paper's maneuver within 1e-5 rad of a tight-tolerance run
-(``bench/bench_core.py``): the stiff joint-1 tilt-damper mode (about −1.6e4 1/s) bounds
-every explicit method's step near 2e-4 s, so the adaptive ones gain nothing by adapting.
+The default is DOPRI5: it adapts its step by itself. RK4 with 1.25e-4 s sub-steps is the
+fastest method that keeps the joint angles of the paper's maneuver within 1e-5 rad of a
+tight-tolerance run (``bench/bench_core.py``): the stiff joint-1 tilt-damper mode (about
+−1.6e4 1/s) bounds every explicit method's step near 2e-4 s, so adapting gains little
+there, but a fixed sub-step diverges once stiffer dampers push that mode past RK4's
+stability limit.
 """
 
 from numba import njit
@@ -38,7 +40,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .model.chain import chain_derivative, normalise_quaternions
-from .params import fixed_substeps, INTEGRATOR_METHODS
+from .params import fixed_substeps, INTEGRATOR_METHODS, SCHEMA
 
 #: Every method, scipy's first (RK45 as the paper's ode45), then the compiled ones.
 METHODS = INTEGRATOR_METHODS
@@ -244,14 +246,16 @@ class PlantIntegrator:
     step size the previous one ended on, so a restart does not pay for a new step search.
 
     :param chain: :class:`~planar2dof_sim.model.chain.SerialChain`
-    :param method: one of :data:`METHODS` (default RK4)
+    :param method: one of :data:`METHODS` (defaults: the parameter schema's)
     :param rtol: relative tolerance (adaptive methods)
     :param atol: absolute tolerance (adaptive methods)
     :param max_step: sub-step of the fixed-step method RK4 [s]; must divide the control
         period (the adaptive methods ignore it)
     """
 
-    def __init__(self, chain, method='RK4', rtol=1e-6, atol=1e-9, max_step=1.25e-4):
+    def __init__(self, chain, method=SCHEMA['integrator.method'].default,
+                 rtol=SCHEMA['integrator.rtol'].default, atol=SCHEMA['integrator.atol'].default,
+                 max_step=SCHEMA['integrator.max_step'].default):
         if method not in METHODS:
             raise ValueError(f'integrator.method = {method!r} is not one of {METHODS}')
         if not max_step > 0.0:
