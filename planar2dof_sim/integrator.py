@@ -283,7 +283,8 @@ class PlantIntegrator:
         """
         torques = np.array(motor_torques, dtype=float)
         if self.method in COMPILED_METHODS:
-            return self._compiled_step(np.ascontiguousarray(x, dtype=float), torques, t0, dt)
+            return self._compiled_step(self.chain.checked_state(x),
+                                       self.chain.checked_torques(torques), t0, dt)
         # An unphysical model overflows on the way to failing; the check below reports it.
         with np.errstate(over='ignore', invalid='ignore'):
             solution = solve_ivp(lambda _t, y: self.chain.derivative(y, torques), (t0, t0 + dt), x,
@@ -299,9 +300,6 @@ class PlantIntegrator:
 
     def _compiled_step(self, x, torques, t0, dt):
         chain = self.chain
-        if torques.shape != (chain.n_links,) or x.shape != (chain.state_size,):
-            raise ValueError(f'expected {chain.n_links} torques and {chain.state_size} states; '
-                             f'got shapes {torques.shape} and {x.shape}')
         out = np.empty(chain.state_size)
         if self.method == 'DOPRI5':
             status, h_next, nfev = dopri5_period(

@@ -264,10 +264,12 @@ class SerialChain:
                                 model.gap[i]) for i in range(model.n_links)]
         return cls(links, joints)
 
-    def _state(self, x):
+    def checked_state(self, x):
+        """Return ``x`` as the float64 state vector compiled code takes; ValueError if not."""
         return _float_vector(x, self.state_size, 'the state')
 
-    def _torques(self, motor_torques):
+    def checked_torques(self, motor_torques):
+        """Return the joint torques as compiled code takes them [N·m]; ValueError if not."""
         return _float_vector(motor_torques, self.n_links, 'motor_torques')
 
     def initial_state(self, joint_angles):
@@ -293,7 +295,7 @@ class SerialChain:
 
     def link_states(self, x):
         """Return the :data:`~planar2dof_sim.model.rigid_link.LinkState` of every link."""
-        x = self._state(x)
+        x = self.checked_state(x)
         return [link.state(x[sl]) for link, sl in zip(self.links, self._slices)]
 
     def derivative(self, x, motor_torques):
@@ -305,23 +307,23 @@ class SerialChain:
         :return: state derivative (same layout as ``x``)
         """
         xdot = np.empty(self.state_size)
-        chain_derivative(self._state(x), self._torques(motor_torques), self.link_parameters,
-                         self.joint_parameters, xdot)
+        chain_derivative(self.checked_state(x), self.checked_torques(motor_torques),
+                         self.link_parameters, self.joint_parameters, xdot)
         return xdot
 
     def joint_angles(self, x):
         """Return the joint angles [rad] and rates [rad/s] (what the encoders measure)."""
         angles = np.empty(self.n_links)
         rates = np.empty(self.n_links)
-        chain_joint_angles(self._state(x), self.link_parameters, angles, rates)
+        chain_joint_angles(self.checked_state(x), self.link_parameters, angles, rates)
         return angles, rates
 
     def outputs(self, x, motor_torques):
         """Return the :class:`ChainOutputs` at state ``x`` under the given motor torques."""
-        x = self._state(x)
+        x = self.checked_state(x)
         table = np.empty((self.n_links, OUT_COLUMNS))
         totals = np.empty(TOTAL_ENTRIES)
-        chain_outputs(x, self._torques(motor_torques), self.link_parameters,
+        chain_outputs(x, self.checked_torques(motor_torques), self.link_parameters,
                       self.joint_parameters, table, totals)
         return ChainOutputs(
             joint_angles=table[:, OUT_ANGLE],
