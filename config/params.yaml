@@ -25,6 +25,7 @@
       duration: 10.0
       via_frame: joint
       elbow: positive
+      setpoint_window: 100
     pid:
       kp: [3.0, 0.6]
       ki: [6.0, 1.2]

@@ -85,8 +85,10 @@ EFFORT_COMMANDS = Topic(
     '/effort_commands', JointState, STREAM_QOS, 'pid', PER_STEP,
     'one joint per message: name [jointN], effort [N·m]; stamp = stamp of the state it answers')
 SETPOINT = Topic(
-    '/setpoint', JointTrajectory, STREAM_QOS, 'trajectory', PER_STEP,
-    'one point: positions [rad], velocities [rad/s], accelerations [rad/s²] for header.stamp')
+    '/setpoint', JointTrajectory, STREAM_QOS, 'trajectory',
+    'once per trajectory.setpoint_window control steps (10 Hz of sim time by default)',
+    'a window of points, one per control step: positions [rad], velocities [rad/s], '
+    'accelerations [rad/s²] at header.stamp + time_from_start')
 PLAN = Topic('/planned_trajectory', JointTrajectory, LATCHED_QOS, 'trajectory', 'once, latched',
              'the whole plan sampled every 10 ms, time_from_start from t = 0')
 LINK_POSES = Topic('/link_poses', PoseArray, STREAM_QOS, 'plant', PER_STEP,
@@ -139,9 +141,24 @@ def step_stamp(step, control_period):
     return Time(sec=sec, nanosec=nanosec)
 
 
+def stamp_nanoseconds(stamp):
+    """Return a Time or Duration message as integer nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def stamp_step(stamp, control_period):
     """Return the control step a stamp belongs to (inverse of :func:`step_stamp`)."""
-    return round((stamp.sec * 1_000_000_000 + stamp.nanosec) / (control_period * 1e9))
+    return round(stamp_nanoseconds(stamp) / (control_period * 1e9))
+
+
+def point_nanoseconds(message):
+    """
+    Return the sim time of each point of a /setpoint window [ns].
+
+    A point's time is its message's header.stamp plus its own time_from_start.
+    """
+    start = stamp_nanoseconds(message.header.stamp)
+    return [start + stamp_nanoseconds(point.time_from_start) for point in message.points]
 
 
 class StepReply:
@@ -152,7 +169,9 @@ class StepReply:
     same messages again and never recomputes them (a PID would integrate twice). With a
     ``lookahead`` of L, the answer to step k also carries the messages of steps k+1 … k+L
     (made once each): a planner whose setpoints depend on time alone sends them before the
-    states they go with, which takes it off the loop's critical path. Nothing is sent until
+    states they go with, which takes it off the loop's critical path. With a ``window`` of
+    W, one message covers the W steps w·W … w·W + W − 1 (the planner's setpoint windows):
+    it is made and sent once, when the first step it covers is due. Nothing is sent until
     the publisher has had its required subscribers once (start-up: the plant's re-send
     brings the step back once they have matched); after that a subscriber that dies does
     not silence the answers the others still need.
@@ -160,41 +179,45 @@ class StepReply:
     :param publisher: rclpy publisher of the answers
     :param required_subscribers: subscriber count to wait for before answering
     :param lookahead: steps answered ahead of the one asked for [steps]
+    :param window: steps covered by one message [steps]
     """
 
-    def __init__(self, publisher, required_subscribers, lookahead=0):
+    def __init__(self, publisher, required_subscribers, lookahead=0, window=1):
         self.publisher = publisher
         self.required_subscribers = required_subscribers
         self.lookahead = lookahead
+        self.window = window
         self.last_step = -1
-        self.sent_through = -1
+        self.sent_through = -1  # last window sent
         self.published = 0
-        self._messages = {}  # step: message, for the steps a repeat may ask again
+        self._messages = {}  # window: message, for the windows a repeat may ask again
 
     def answer(self, step, make_message):
         """
-        Publish the messages of ``step`` … ``step + lookahead``, made the first time only.
+        Publish the messages covering ``step`` … ``step + lookahead``, made the first time.
 
-        Steps already sent ahead are not sent again unless ``step`` is a repeat (not newer
-        than the last step answered), which re-sends them all.
+        Messages already sent are not sent again unless ``step`` is a repeat (not newer than
+        the last step answered), which re-sends every one it covers.
 
-        :param make_message: callable(step) returning the message of a step
+        :param make_message: callable(first step) returning the message of the window that
+            starts at that step
         :return: whether a message was published
         """
         if not self.published and (
                 self.publisher.get_subscription_count() < self.required_subscribers):
             return False
+        first, last = step // self.window, (step + self.lookahead) // self.window
         if step <= self.last_step:  # a repeat: everything it asks for again, if still held
-            due = [k for k in range(step, step + self.lookahead + 1) if k in self._messages]
+            due = [w for w in range(first, last + 1) if w in self._messages]
         else:
-            due = list(range(max(step, self.sent_through + 1), step + self.lookahead + 1))
-            for k in due:
-                self._messages[k] = make_message(k)
-            for stale in [k for k in self._messages if k < step]:
+            due = list(range(max(first, self.sent_through + 1), last + 1))
+            for w in due:
+                self._messages[w] = make_message(w * self.window)
+            for stale in [w for w in self._messages if w < first]:
                 del self._messages[stale]
-            self.sent_through = max(self.sent_through, step + self.lookahead)
+            self.sent_through = max(self.sent_through, last)
             self.last_step = step
-        for k in due:
-            self.publisher.publish(self._messages[k])
+        for w in due:
+            self.publisher.publish(self._messages[w])
             self.published += 1
         return True

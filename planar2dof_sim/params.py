@@ -195,6 +195,10 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('trajectory.elbow', 'positive', '',
               'inverse-kinematics branch for Cartesian via points (sign of θ2)',
               choices=('positive', 'negative')),
+    ParamSpec('trajectory.setpoint_window', 100, 'control periods',
+              'setpoints per /setpoint message: the planner sends the plan in windows of this '
+              'many control steps, each one step before it begins (1: one message per step)',
+              minimum=1, maximum=10000, integer=True),
     _pid_spec('kp', [3.0, 0.6]),
     _pid_spec('ki', [6.0, 1.2]),
     _pid_spec('kd', [0.25, 0.05]),

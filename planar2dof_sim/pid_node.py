@@ -15,8 +15,9 @@
 """
 ``pid``: the PID law of one joint over topics (one process per joint).
 
-It pairs the joint state and the setpoint of the same step (matched by stamp), computes
-the effort once per step and publishes it stamped with that step. A step seen again (the
+It pairs the joint state and the setpoint of the same step (matched by stamp; setpoints
+come in windows, one point per step at header.stamp + time_from_start), computes the effort
+once per step and publishes it stamped with that step. A step seen again (the
 plant re-sending) gets the same command again, so a re-send never advances the integrator.
 """
 
@@ -34,6 +35,33 @@ from .pid import GAIN_FIELDS, PidController
 from .ros_params import NodeParameters
 
 CHANGEABLE = tuple('pid.' + name for name in GAIN_FIELDS)
+#: States kept while their setpoints have not come (10 s at 1 kHz) [messages].
+PENDING_STATES = 10000
+
+
+def window_setpoints(message, joint, control_period):
+    """
+    Return one joint's setpoints in a /setpoint window, one entry per point.
+
+    :param message: trajectory_msgs/JointTrajectory, points at header.stamp + time_from_start
+    :param joint: joint name, e.g. ``joint1``
+    :param control_period: step length [s]
+    :return: [(control step, (q_des [rad], qd_des [rad/s]) or None where unusable)]; a
+        message without points, or without this joint, is one unusable point at its stamp
+    """
+    if not message.points or joint not in message.joint_names:
+        return [(interface.stamp_step(message.header.stamp, control_period), None)]
+    i = list(message.joint_names).index(joint)
+    steps = [round(t / (control_period * 1e9)) for t in interface.point_nanoseconds(message)]
+    return [(step, _joint_setpoint(point, i)) for step, point in zip(steps, message.points)]
+
+
+def _joint_setpoint(point, i):
+    """Return (q_des, qd_des) of joint ``i`` of a point, or None if missing or not finite."""
+    if len(point.positions) <= i or len(point.velocities) <= i:
+        return None
+    setpoint = (point.positions[i], point.velocities[i])
+    return setpoint if all(math.isfinite(v) for v in setpoint) else None
 
 
 class JointPid(Node):
@@ -88,31 +116,28 @@ class JointPid(Node):
             return  # not a state this controller can use; the plant never sends one
         step = interface.stamp_step(msg.header.stamp, self.dt)
         self.states[step] = (msg.position[i], msg.velocity[i])
+        if len(self.states) > PENDING_STATES:  # no setpoints for that long: keep the newest
+            del self.states[next(iter(self.states))]
         self._answer(step)
 
     def _on_setpoint(self, msg):
-        step = interface.stamp_step(msg.header.stamp, self.dt)
-        setpoint = self._valid_setpoint(msg)
-        if setpoint is None:
-            self.bad_setpoints += 1
-            self._report_bad_setpoint()
-            if self.last_setpoint is None:
-                return  # nothing valid to hold yet: this step waits for a good one
-            setpoint = self.last_setpoint
-        self.last_setpoint = setpoint
-        self.setpoints[step] = setpoint
-        self._answer(step)
+        self._drop_answered()
+        for step, setpoint in window_setpoints(msg, self.joint, self.dt):
+            if setpoint is None:
+                self.bad_setpoints += 1
+                self._report_bad_setpoint()
+                if self.last_setpoint is None:
+                    continue  # nothing valid to hold yet: this step waits for a good one
+                setpoint = self.last_setpoint
+            self.last_setpoint = setpoint
+            self.setpoints[step] = setpoint
+            self._answer(step)
 
-    def _valid_setpoint(self, msg):
-        """Return (q_des [rad], qd_des [rad/s]) of this joint, or None if unusable."""
-        if not msg.points or self.joint not in msg.joint_names:
-            return None
-        i = list(msg.joint_names).index(self.joint)
-        point = msg.points[0]
-        if len(point.positions) <= i or len(point.velocities) <= i:
-            return None
-        setpoint = (point.positions[i], point.velocities[i])
-        return setpoint if all(math.isfinite(v) for v in setpoint) else None
+    def _drop_answered(self):
+        """Forget states and setpoints of steps older than the last one answered."""
+        for held in (self.states, self.setpoints):
+            for step in [k for k in held if k < self.reply.last_step]:
+                del held[step]
 
     def _report_bad_setpoint(self):
         if not self._throttle.ready():
@@ -132,11 +157,8 @@ class JointPid(Node):
                 or step < self.reply.last_step):
             return
         first = not self.reply.published
-        if self.reply.answer(step, self._command):
-            if first:
-                self.get_logger().info(f'pid {self.joint}: answering')
-            self.states = {k: v for k, v in self.states.items() if k > step}
-            self.setpoints = {k: v for k, v in self.setpoints.items() if k > step}
+        if self.reply.answer(step, self._command) and first:
+            self.get_logger().info(f'pid {self.joint}: answering')
 
     def _command(self, step):
         (q, qd), (q_des, qd_des) = self.states[step], self.setpoints[step]

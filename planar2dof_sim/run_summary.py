@@ -38,22 +38,21 @@ def load_run(path):
     :return: dict with ``t`` [s], ``q`` [rad], ``q_des`` [rad] (rows matched by stamp),
         ``wall`` (first and last receive time of /joint_states [s])
     """
-    states, setpoints, wall = {}, {}, []
+    states, setpoints, wall = {}, {}, []  # keyed by sim time [ns]
     for topic, _type, log_time, data in read_bag(path):
         if topic == interface.JOINT_STATES.name:
             msg = deserialize_message(data, interface.JOINT_STATES.type)
-            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-            states[stamp] = list(msg.position)
+            states[interface.stamp_nanoseconds(msg.header.stamp)] = list(msg.position)
             wall.append(log_time * 1e-9)
         elif topic == interface.SETPOINT.name:
             msg = deserialize_message(data, interface.SETPOINT.type)
-            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-            setpoints[stamp] = list(msg.points[0].positions)
+            for t, point in zip(interface.point_nanoseconds(msg), msg.points):
+                setpoints[t] = list(point.positions)
     if not states:
         raise LookupError(f'the bag {path} has no {interface.JOINT_STATES.name} messages')
-    common = sorted(set(states) & set(setpoints))
-    return {'t': np.array(sorted(states)), 'q': np.array([states[t] for t in sorted(states)]),
-            't_matched': np.array(common),
+    times, common = sorted(states), sorted(set(states) & set(setpoints))
+    return {'t': 1e-9 * np.array(times), 'q': np.array([states[t] for t in times]),
+            't_matched': 1e-9 * np.array(common),
             'q_matched': np.array([states[t] for t in common]),
             'q_des': np.array([setpoints[t] for t in common]),
             'wall': (min(wall), max(wall))}

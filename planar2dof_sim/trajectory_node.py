@@ -15,10 +15,13 @@
 """
 ``trajectory``: streams the cubic via-point setpoints and publishes the whole plan once.
 
-For every /clock step k it publishes the setpoint (q, q̇, q̈ per joint) of step k + 1, stamped
-with its sim time (at the first step, that of step 0 too): setpoints depend on time alone,
-so each is ready before the state it goes with. A step seen again (the plant re-sending)
-gets the same messages again.
+The setpoints (q, q̇, q̈ per joint at every control step) go out in windows of
+``trajectory.setpoint_window`` steps: one /setpoint message stamped with the sim time of its
+first step, its points ``time_from_start`` = 0, dt, 2·dt … after it. Setpoints depend on
+time alone, so each window goes out one /clock step before it begins (the first one at the
+first step), ready before the states it goes with, and the PIDs wake for one setpoint
+message per window rather than one per step. A step seen again (the plant re-sending) gets
+the windows it covers again.
 """
 
 import sys
@@ -46,13 +49,15 @@ class Trajectory(Node):
         self.plan = closed_loop.build_trajectory(self.values)
         self.joint_names = interface.joint_names(self.plan.n_joints)
         self.dt = self.values['control_period']
+        self.window = self.values['trajectory.setpoint_window']
         setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
                                           interface.SETPOINT.qos)
         # Every PID, and the recorder when there is one, must hear every setpoint.
-        # The setpoint of step k + 1 goes out with that of step k: the PIDs hold it when
+        # The window holding step k + 1 goes out by step k: the PIDs hold its setpoint when
         # the state of k + 1 arrives, so the planner is off the lockstep's critical path.
         self.reply = interface.StepReply(setpoints, self.plan.n_joints
-                                         + int(self.values['wait_for_recorder']), lookahead=1)
+                                         + int(self.values['wait_for_recorder']), lookahead=1,
+                                         window=self.window)
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,
@@ -60,20 +65,21 @@ class Trajectory(Node):
         self._plan.publish(self._plan_message())
         self.get_logger().info(f'trajectory: {self.plan.n_joints} joints, T = '
                                f'{self.plan.duration:g} s, knots at '
-                               f'{self.plan.knot_times.tolist()} s')
+                               f'{self.plan.knot_times.tolist()} s, setpoints in windows of '
+                               f'{self.window} steps')
 
-    def _point(self, t):
+    def _point(self, t, time_from_start):
+        """Return the plan at ``t`` [s] as a point ``time_from_start`` [s] into its message."""
         q, qd, qdd = self.plan.sample(t)
+        sec, nanosec = interface.split_nanoseconds(round(time_from_start * 1e9))
         return JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(),
-                                    accelerations=qdd.tolist())
+                                    accelerations=qdd.tolist(),
+                                    time_from_start=DurationMsg(sec=sec, nanosec=nanosec))
 
     def _plan_message(self):
         message = JointTrajectory(joint_names=self.joint_names)
         for t in np.arange(0.0, self.plan.duration + 0.5 * PLAN_SAMPLING, PLAN_SAMPLING):
-            point = self._point(float(t))
-            sec, nanosec = interface.split_nanoseconds(round(float(t) * 1e9))
-            point.time_from_start = DurationMsg(sec=sec, nanosec=nanosec)
-            message.points.append(point)
+            message.points.append(self._point(float(t), float(t)))
         return message
 
     def _on_clock(self, msg):
@@ -81,15 +87,17 @@ class Trajectory(Node):
         if self.reply.answer(interface.stamp_step(msg.clock, self.dt), self._setpoint) and first:
             self.get_logger().info('trajectory: streaming setpoints')
 
-    def _setpoint(self, step):
-        message = JointTrajectory(joint_names=self.joint_names,
-                                  points=[self._point(step * self.dt)])
-        message.header.stamp = interface.step_stamp(step, self.dt)
+    def _setpoint(self, first_step):
+        """Return the /setpoint window of steps first_step … first_step + window − 1."""
+        message = JointTrajectory(joint_names=self.joint_names, points=[
+            self._point((first_step + i) * self.dt, i * self.dt) for i in range(self.window)])
+        message.header.stamp = interface.step_stamp(first_step, self.dt)
         return message
 
     def farewell(self):
         """Return the line printed at exit."""
-        return f'trajectory: published {self.reply.published} setpoints'
+        return (f'trajectory: published {self.reply.published} setpoint messages '
+                f'({self.window} steps each)')
 
 
 def main(args=None):

@@ -20,8 +20,14 @@ import pytest
 
 @pytest.fixture(scope='session')
 def two_runs(tmp_path_factory):
-    """Run the node set twice in separate domains (163, 164): [(bag, exit codes, logs)]."""
-    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i) for i in range(2)]
+    """
+    Run the node set twice in separate domains (163, 164): [(bag, exit codes, logs)].
+
+    The second run sends its setpoints in windows of 7 steps (the first: the default 100),
+    so that comparing the two also proves the window size changes nothing.
+    """
+    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i, extra)
+            for i, extra in enumerate(([], ['-p', 'trajectory.setpoint_window:=7']))]
 
 
 @pytest.fixture

@@ -67,7 +67,7 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
     pids = sum(int(re.search(r'published (\d+) commands', (logs / f'pid{j}.log').read_text())
                    .group(1)) for j in (1, 2))
     assert counts['/effort_commands'] == pids
-    setpoints = int(re.search(r'published (\d+) setpoints',
+    setpoints = int(re.search(r'published (\d+) setpoint messages',
                               (logs / 'trajectory.log').read_text()).group(1))
     assert counts['/setpoint'] == setpoints
     # Memory: after the first tenth of the run the recorder's RSS may not keep growing.

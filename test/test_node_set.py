@@ -51,7 +51,7 @@ def test_ros_loop_equals_offline_simulate(two_runs):
 
 
 def test_two_runs_are_bit_identical(two_runs):
-    """Prove lockstep is deterministic: both runs publish the same /joint_states bits."""
+    """Prove lockstep is deterministic, whatever the setpoint window: the same state bits."""
     assert joint_states(two_runs[0][0]) == joint_states(two_runs[1][0])
 
 
@@ -67,7 +67,7 @@ def test_bag_holds_every_published_message(two_runs):
     pid_total = sum(int(re.search(r'published (\d+) commands',
                                   (logs / f'pid{j}.log').read_text()).group(1)) for j in (1, 2))
     assert counts['/effort_commands'] == pid_total
-    setpoints = int(re.search(r'published (\d+) setpoints',
+    setpoints = int(re.search(r'published (\d+) setpoint messages',
                               (logs / 'trajectory.log').read_text()).group(1))
     assert counts['/setpoint'] == setpoints
     assert counts['/planned_trajectory'] == 1 and counts['/run_complete'] == 1

@@ -71,16 +71,17 @@ def expected_numbers(bag):
     """
     Return (achieved angles as degrees-minutes, max |setpoint − state| [deg]) per joint.
 
-    Computed from messages decoded by rosbags' own typestore, keyed by header stamp.
+    Computed from messages decoded by rosbags' own typestore, keyed by sim time [ns]: a
+    state's header stamp, a setpoint point's header stamp plus its time_from_start.
     """
     messages, _times, _connections = read_with_rosbags(bag)
 
-    def by_stamp(topic, values):
-        return {(m.header.stamp.sec, m.header.stamp.nanosec): values(m)
-                for m in messages[topic]}
+    def nanoseconds(time):
+        return time.sec * 1_000_000_000 + time.nanosec
 
-    states = by_stamp('/joint_states', lambda m: list(m.position))
-    setpoints = by_stamp('/setpoint', lambda m: list(m.points[0].positions))
+    states = {nanoseconds(m.header.stamp): list(m.position) for m in messages['/joint_states']}
+    setpoints = {nanoseconds(m.header.stamp) + nanoseconds(p.time_from_start): list(p.positions)
+                 for m in messages['/setpoint'] for p in m.points}
     achieved = [degrees_minutes(angle) for angle in states[max(states)]]
     common = set(states) & set(setpoints)
     peak = [max(abs(setpoints[s][j] - states[s][j]) for s in common)

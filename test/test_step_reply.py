@@ -103,3 +103,29 @@ def test_nothing_is_sent_before_the_required_subscribers_matched_once():
     assert reply.answer(0, make)
     publisher.subscribers = 1
     assert reply.answer(1, make) and [m[0] for m in publisher.sent] == [0, 1]
+
+
+def test_a_window_is_made_once_and_sent_one_step_before_it_begins():
+    """Prove the windowed planner: step k brings the window of k + 1 only when it starts."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1, lookahead=1, window=4)
+    sent_after = []
+    for step in range(9):
+        reply.answer(step, make)
+        sent_after.append([m[0] for m in publisher.sent])
+    assert make.made == [0, 4, 8]  # each window's first step, made once
+    assert sent_after[0] == sent_after[2] == [0]  # window 0 at the first step
+    assert sent_after[3] == sent_after[6] == [0, 4]  # window 1 (steps 4 … 7) with step 3
+    assert sent_after[7] == [0, 4, 8]
+
+
+def test_a_repeat_resends_every_window_it_covers():
+    """Prove a re-sent step brings back its own window and the next one it looks into."""
+    publisher, make = RecordingPublisher(), Maker()
+    reply = StepReply(publisher, 1, lookahead=1, window=4)
+    for step in (0, 1, 2, 3, 3, 5, 5):
+        reply.answer(step, make)
+    assert make.made == [0, 4]
+    # 0 (first step), 4 (step 3 looks into it), 0 and 4 (repeat of 3), 4 (repeat of 5)
+    assert [m[0] for m in publisher.sent] == [0, 4, 0, 4, 4]
+    assert reply.published == 5 and reply.last_step == 5
