@@ -31,6 +31,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, WrenchStamped
 import numpy as np
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -75,8 +76,13 @@ class Plant(Node):
         self.exit_code = 0
         self.started = False
         self.published = 0
+        # Subscribers matched per topic, kept by the middleware's matched events: the step
+        # asks a dict instead of the middleware (about 1.2 µs a topic, 10 topics a step).
+        self._matched = {topic.name: 0 for topic in self._own_topics()}
         self._topic_publishers = {
-            topic.name: self.create_publisher(topic.type, topic.name, topic.qos)
+            topic.name: self.create_publisher(
+                topic.type, topic.name, topic.qos, event_callbacks=PublisherEventCallbacks(
+                    matched=lambda info, name=topic.name: self._on_matched(name, info)))
             for topic in self._own_topics()}
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
@@ -140,7 +146,8 @@ class Plant(Node):
             return
         if self.count_publishers(interface.SETPOINT.name) < 1:
             return
-        if any(self.count_subscribers(name) < self._required_subscribers(name)
+        # Matched, not only discovered: a reliable writer delivers to a reader it matched.
+        if any(self._matched[name] < self._required_subscribers(name)
                for name in self._topic_publishers):
             return
         self._start_timer.cancel()
@@ -319,10 +326,13 @@ class Plant(Node):
         self.published += 1
         self._step_started = time.monotonic()
 
+    def _on_matched(self, topic_name, info):
+        """Keep the subscriber count of one topic (a matched or unmatched reader)."""
+        self._matched[topic_name] = info.current_count
+
     def _listened(self, topic_name):
         """Return the publisher of one of the plant's topics if it has a subscriber, else None."""
-        publisher = self._topic_publishers[topic_name]
-        return publisher if publisher.get_subscription_count() else None
+        return self._topic_publishers[topic_name] if self._matched[topic_name] else None
 
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""
