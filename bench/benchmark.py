@@ -27,8 +27,9 @@ The performance benchmark: five figures, each beside a reference measured in the
    two PIDs, separate processes) against an rclpy ping-pong between two processes with the
    same messages, QoS and executor (bench/dds_pingpong.py); also its real-time factor.
 4. Realtime mode [share of periods within ±10 % of 1 ms]: the plant's timer in the running
-   node set against a bare timer of the same executor in an otherwise idle process; the
-   rate, p50 / p99 periods and CPU per node are printed beside.
+   node set against a bare timer of the same executor in an otherwise idle process, and a
+   plain sleep-until-deadline loop under SCHED_FIFO without ROS (the machine's own limit);
+   the rate, p50 / p99 periods and CPU per node are printed beside.
 5. Recorder [messages per s with 0 drops]: the recorder alone against the rate the node
    set produces when it is recorded (bench/recorder_throughput.py).
 
@@ -55,9 +56,12 @@ import recorder_throughput  # noqa: E402
 #: bench_core.ANGLE_BOUND of the tight run wins. RK4's default max_step is 1.25e-4 s.
 MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1e-4')
 
-#: Runs of each measurement: the shortest maneuver counts (the others met a busier machine),
-#: the median for the node set and its references.
+#: Runs of each offline measurement: the shortest maneuver counts (the others met a busier
+#: machine).
 REPEATS = 3
+#: Runs of each node-set measurement and its reference, alternated: the median counts. The
+#: lockstep rate alone ranged 0.45–0.58 of the ping-pong over three pairs of one minute.
+NODE_SET_REPEATS = 5
 
 
 class Table:
@@ -127,11 +131,12 @@ def closed_loop_over_dds(values, table):
     # Alternated, so that a busy spell of the shared machine hits project and reference alike;
     # medians over the runs.
     pingpongs, lockstep_runs = [], []
-    for _ in range(REPEATS):
+    for _ in range(NODE_SET_REPEATS):
         pingpongs.append(dds_pingpong.round_trips_per_second('events'))
         lockstep_runs.append(node_set_bench.run('lockstep', duration))
     pingpong = statistics.median(pingpongs)
-    lockstep = sorted(lockstep_runs, key=lambda run: run['steps_per_second'])[REPEATS // 2]
+    lockstep = sorted(lockstep_runs,
+                      key=lambda run: run['steps_per_second'])[NODE_SET_REPEATS // 2]
     rates = ', '.join(f'{run["steps_per_second"]:.0f}' for run in lockstep_runs)
     table.add('3. lockstep closed loop [steps/s]', f'{lockstep["steps_per_second"]:.0f}',
               f'{pingpong:.0f} (ping-pong round trips/s)',
@@ -144,9 +149,10 @@ def closed_loop_over_dds(values, table):
     cpu = ', '.join(f'{node} {share:.0f} %' for node, share in lockstep['cpu_percent'].items())
     table.note(f'lockstep CPU per node (% of one core, median run): {cpu}')
 
-    bare_runs, realtime_runs = [], []
-    for _ in range(REPEATS):
+    bare_runs, sleep_runs, realtime_runs = [], [], []
+    for _ in range(NODE_SET_REPEATS):
         bare_runs.append(node_set_bench.timer_reference())
+        sleep_runs.append(node_set_bench.sleep_loop_reference())
         realtime_runs.append(node_set_bench.run('realtime', duration,
                                                 domain_id=node_set_bench.DOMAIN_REALTIME))
     share = statistics.median(node_set_bench.within_share(run['periods'])
@@ -159,6 +165,11 @@ def closed_loop_over_dds(values, table):
         table.note(f'realtime plant: {run["periods"]}')
     for line in bare_runs:
         table.note(f'bare timer: {line}')
+    for line in sleep_runs:
+        table.note(f'sleep loop without ROS: {line}')
+    sleep = statistics.median(node_set_bench.within_share(line) for line in sleep_runs)
+    table.note(f'periods within ±10 %, medians: plant {share:.1f} %, bare EventsExecutor timer '
+               f'{bare:.1f} %, sleep loop without ROS {sleep:.1f} % (the machine\'s own limit)')
     cpu = ', '.join(f'{node} {share:.0f} %'
                     for node, share in realtime_runs[0]['cpu_percent'].items())
     table.note(f'realtime CPU per node (% of one core, first run): {cpu}')

@@ -20,9 +20,10 @@ The node set as separate processes, measured: step rate, real-time factor, jitte
 Runs the installed plant, trajectory and two PIDs (and optionally the recorder) the way the
 tests do (test/node_set_runner.py), reads the plant's run-complete line (control steps per
 wall-clock second, real-time factor) and, in realtime mode, its period statistics line, and
-samples every process's CPU time from /proc while the run lasts. The realtime reference is
-a bare EventsExecutor timer at the control period in a process of its own: the jitter the
-executor itself allows on this machine. Prints figures, never asserts on time. Loopback
+samples every process's CPU time from /proc while the run lasts. The realtime references
+are a bare EventsExecutor timer at the control period in a process of its own (the jitter
+the executor itself allows on this machine) and a plain sleep-until-deadline loop under
+SCHED_FIFO without ROS (the machine's own wake-up jitter). Prints figures, never asserts on time. Loopback
 discovery only, ROS_DOMAIN_ID 216 … 219.
 """
 
@@ -159,6 +160,47 @@ def timer_reference(period=1e-3, seconds=5.0, domain_id=DOMAIN_TIMER):
     return out.splitlines()[0]
 
 
+SLEEP_LOOP_SCRIPT = """
+import os
+import sys
+import time
+
+from planar2dof_sim.plant_node import PeriodStatistics
+period, count, priority = float(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+try:
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    policy = f'SCHED_FIFO {priority}'
+except OSError:
+    policy = 'normal scheduler (SCHED_FIFO refused)'
+clock = PeriodStatistics(count)
+deadline = time.monotonic()
+while clock.count < count + 1:
+    delay = deadline - time.monotonic()
+    if delay > 0:
+        time.sleep(delay)
+    clock.tick(time.monotonic())
+    deadline += period
+print(clock.summary(period) + f' ({policy})')
+"""
+
+
+def sleep_loop_reference(period=1e-3, seconds=5.0, priority=50):
+    """
+    Return the period statistics line of a plain sleep-until-deadline loop (no ROS at all).
+
+    The machine's own wake-up jitter: a thread under SCHED_FIFO ``priority`` that sleeps to
+    absolute deadlines ``period`` apart, as a cyclictest-style loop does.
+
+    :param period: loop period [s]
+    :param seconds: how long to measure [s]
+    """
+    count = int(round(seconds / period))
+    out = subprocess.run([sys.executable, '-c', SLEEP_LOOP_SCRIPT, str(period), str(count),
+                          str(priority)], capture_output=True, text=True,
+                         timeout=60.0 + 3.0 * seconds, check=True).stdout
+    return out.splitlines()[0]
+
+
 def within_share(line):
     """Return the share of periods within ±10 % [%] from a period statistics line."""
     return float(re.search(r'([\d.]+) % within', line).group(1))
@@ -180,6 +222,7 @@ def main():
         if figures['periods']:
             print(f'  {figures["periods"]}')
     print(f'bare EventsExecutor timer: {timer_reference()}')
+    print(f'sleep loop, no ROS: {sleep_loop_reference()}')
 
 
 if __name__ == '__main__':
