@@ -169,7 +169,7 @@ def closed_loop_over_dds(values, table):
         table.note(f'sleep loop without ROS: {line}')
     sleep = statistics.median(node_set_bench.within_share(line) for line in sleep_runs)
     table.note(f'periods within ±10 %, medians: plant {share:.1f} %, bare EventsExecutor timer '
-               f'{bare:.1f} %, sleep loop without ROS {sleep:.1f} % (the machine\'s own limit)')
+               f'{bare:.1f} %, sleep loop without ROS {sleep:.1f} % (the limit of the machine)')
     cpu = ', '.join(f'{node} {share:.0f} %'
                     for node, share in realtime_runs[0]['cpu_percent'].items())
     table.note(f'realtime CPU per node (% of one core, first run): {cpu}')

@@ -23,8 +23,8 @@ wall-clock second, real-time factor) and, in realtime mode, its period statistic
 samples every process's CPU time from /proc while the run lasts. The realtime references
 are a bare EventsExecutor timer at the control period in a process of its own (the jitter
 the executor itself allows on this machine) and a plain sleep-until-deadline loop under
-SCHED_FIFO without ROS (the machine's own wake-up jitter). Prints figures, never asserts on time. Loopback
-discovery only, ROS_DOMAIN_ID 216 … 219.
+SCHED_FIFO without ROS (the machine's own wake-up jitter). Prints figures, never asserts
+on time. Loopback discovery only, ROS_DOMAIN_ID 216 … 219.
 """
 
 import argparse
