@@ -19,7 +19,9 @@ The pattern of ros2/examples ``rclpy/topics``: init, build the node, spin, and l
 quietly on SIGINT/SIGTERM (KeyboardInterrupt or ExternalShutdownException).
 """
 
+import faulthandler
 import gc
+import signal
 import sys
 import time
 
@@ -107,6 +109,8 @@ def run(name, make_node, spin=bounded_spin, args=None):
     :param args: command-line arguments for rclpy.init
     :return: 0, the status ``spin`` returned, or 2 when the parameters were refused
     """
+    # `kill -USR1` prints every thread's Python stack to stderr: what a hung node is doing.
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
     node = None
     status = 0

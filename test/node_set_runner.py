@@ -51,7 +51,12 @@ def start(name, args, env, logs):
 
 
 def stop(processes, timeout=10.0):
-    """SIGINT every process group still alive; SIGKILL what has not exited after a while."""
+    """
+    SIGINT every process group still alive; SIGKILL what has not exited after a while.
+
+    A node still alive after ``timeout`` first gets SIGUSR1, which prints its threads' Python
+    stacks into its log (node_main registers faulthandler), so a hang can be told apart.
+    """
     for process in processes.values():
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGINT)
@@ -60,6 +65,8 @@ def stop(processes, timeout=10.0):
         try:
             codes[name] = process.wait(timeout)
         except subprocess.TimeoutExpired:
+            process.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
             os.killpg(process.pid, signal.SIGKILL)
             codes[name] = process.wait()
     return codes
