@@ -18,10 +18,11 @@ Messages per second the installed recorder takes into its bag with no message lo
 :usage: ``source scripts/env.sh && python bench/recorder_throughput.py [--seconds S]``
 
 Each trial starts the ``recorder`` executable on a fresh bag, then a publisher process that
-sends the node set's mix of one control step, 11 messages of the plant's, trajectory's and
-PIDs' types and sizes (/clock, /joint_states, /link_poses, /link_momenta, /end_effector,
-/energy, /joint1/reaction, /joint2/reaction, /setpoint, and /effort_commands twice), step
-after step at a given aggregate rate [messages/s] for a few seconds. It paces itself against
+sends the node set's mix of one control step, 10 messages of the plant's and PIDs' types and
+sizes (/clock, /joint_states, /link_poses, /link_momenta, /end_effector, /energy,
+/joint1/reaction, /joint2/reaction, and /effort_commands twice) plus, every
+SETPOINT_WINDOW steps, the trajectory's /setpoint window of as many points, step after step
+at a given aggregate rate [messages/s] for a few seconds. It paces itself against
 absolute perf_counter due times: it sleeps until a step is due and sends every step that is
 due at once, so an overslept sleep makes a batch, not a drift (no busy wait: it would take
 a CPU from the recorder on a 2-CPU machine). The messages are serialized before the clock
@@ -71,9 +72,14 @@ RECORDER = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim' / 'rec
 DEFAULT_DOMAIN_ID = 201
 #: Topics of one control step, in the plant's order; /effort_commands comes once per PID.
 STEP_TOPICS = ['/clock', '/joint_states', '/link_poses', '/link_momenta', '/end_effector',
-               '/energy', '/joint1/reaction', '/joint2/reaction', '/setpoint',
+               '/energy', '/joint1/reaction', '/joint2/reaction',
                '/effort_commands', '/effort_commands']
-RECORDED_TOPICS = list(dict.fromkeys(STEP_TOPICS))
+#: Steps per /setpoint window (trajectory.setpoint_window's default); one window goes with
+#: the first step of each.
+SETPOINT_WINDOW = 100
+RECORDED_TOPICS = list(dict.fromkeys(STEP_TOPICS)) + ['/setpoint']
+#: Messages of the mix per control step, on average.
+MESSAGES_PER_STEP = len(STEP_TOPICS) + 1 / SETPOINT_WINDOW
 CONTROL_PERIOD = 0.001
 START_TIMEOUT = 60.0  # interpreter, rclpy, DDS participant: slow on a busy machine
 MATCH_TIMEOUT = 30.0
@@ -117,7 +123,8 @@ def _step_messages():
         wrenches.append(wrench)
     setpoint = JointTrajectory(joint_names=['joint1', 'joint2'], points=[JointTrajectoryPoint(
         positions=[0.3, -0.2], velocities=[0.1, 0.05], accelerations=[0.01, -0.02],
-        time_from_start=Duration(sec=0, nanosec=0))])
+        time_from_start=Duration(sec=0, nanosec=round(i * CONTROL_PERIOD * 1e9)))
+        for i in range(SETPOINT_WINDOW)])
     return {
         '/clock': [Clock()],
         '/joint_states': [JointState(name=['joint1', 'joint2'], position=[0.3, -0.2],
@@ -158,9 +165,12 @@ def _run_publisher(rate, seconds, objects=False):
     messages = _step_messages()
     publishers = {name: node.create_publisher(table[name].type, name, table[name].qos)
                   for name in RECORDED_TOPICS}
-    plan = [(publishers[name], msg) for name in RECORDED_TOPICS for msg in messages[name]]
+    every_step = [(publishers[name], msg) for name in dict.fromkeys(STEP_TOPICS)
+                  for msg in messages[name]]
+    window = [(publishers['/setpoint'], msg) for msg in messages['/setpoint']]
 
     def stamp(step):
+        plan = every_step + (window if step % SETPOINT_WINDOW == 0 else [])
         time_stamp = interface.step_stamp(step, CONTROL_PERIOD)
         for _, msg in plan:
             if hasattr(msg, 'clock'):
@@ -176,13 +186,13 @@ def _run_publisher(rate, seconds, objects=False):
                 _emit(event='error', error=f'no subscriber matched within {MATCH_TIMEOUT} s')
                 return 1
             time.sleep(0.01)
-        n_steps = max(1, round(rate * seconds / len(STEP_TOPICS)))
+        n_steps = max(1, round(rate * seconds / MESSAGES_PER_STEP))
         if objects:
             steps = map(stamp, range(n_steps))
         else:
             steps = iter([[(publisher, serialize_message(msg)) for publisher, msg in stamp(step)]
                           for step in range(n_steps)])
-        period = len(STEP_TOPICS) / rate
+        period = MESSAGES_PER_STEP / rate
         late_steps = batch = max_batch = 0
         _emit(event='start')
         start_cpu = time.process_time()
@@ -201,7 +211,8 @@ def _run_publisher(rate, seconds, objects=False):
                 publisher.publish(item)
         elapsed = time.perf_counter() - t0
         cpu = time.process_time() - start_cpu
-        counts = {name: n_steps * len(messages[name]) for name in RECORDED_TOPICS}
+        counts = {name: n_steps * len(messages[name]) for name in dict.fromkeys(STEP_TOPICS)}
+        counts['/setpoint'] = -(-n_steps // SETPOINT_WINDOW) * len(messages['/setpoint'])
         total = sum(counts.values())
         _emit(event='published', counts=counts, seconds=elapsed,
               achieved_rate=total / elapsed, late_steps=late_steps, max_batch=max_batch,
@@ -438,7 +449,7 @@ def main():
     args = parser.parse_args()
     if args.role == 'publisher':
         return _run_publisher(args.rate, args.seconds, args.objects)
-    print(f'{len(STEP_TOPICS)} messages per step on {len(RECORDED_TOPICS)} topics, '
+    print(f'{MESSAGES_PER_STEP:g} messages per step on {len(RECORDED_TOPICS)} topics, '
           f'{args.seconds:g} s per trial, compression {args.compression}, '
           f'{"message objects" if args.objects else "serialized ahead"}; CPU over the '
           'publishing')
@@ -455,7 +466,7 @@ def main():
                                           compression=args.compression, objects=args.objects)
         results.append(best)
         print(f'search {search + 1}: highest achieved rate with 0 lost: {best:.0f} messages/s '
-              f'({best / len(STEP_TOPICS):.0f} control steps/s) over {len(trials)} trials',
+              f'({best / MESSAGES_PER_STEP:.0f} control steps/s) over {len(trials)} trials',
               flush=True)
     if len(results) > 1:
         print(f'median of {len(results)} searches: {statistics.median(results):.0f} messages/s '
