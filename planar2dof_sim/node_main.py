@@ -32,6 +32,8 @@ from rclpy.experimental import EventsExecutor
 
 #: Longest single wait of the executor [s] (see :func:`bounded_spin`).
 SPIN_WAKE_PERIOD = 0.1
+#: Longest a node may take from the end of its spin to its exit [s] (see :func:`run`).
+EXIT_DEADLINE = 5.0
 
 
 class Throttle:
@@ -99,14 +101,19 @@ def freeze_start_up_objects():
     gc.freeze()
 
 
-def run(name, make_node, spin=bounded_spin, args=None):
+def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLINE):
     """
     Run a node until ``spin`` returns or a signal arrives; return the exit status.
+
+    Once the spin has ended, the node has ``exit_deadline`` to tear down and exit: a node
+    still alive then (a shutdown hang: one was seen twice in the tests) prints every
+    thread's Python stack to stderr and exits with status 1 instead of hanging on.
 
     :param name: executable name, prefixed to error lines
     :param make_node: callable returning the node (may raise ValueError on bad parameters)
     :param spin: callable(node) -> exit status or None
     :param args: command-line arguments for rclpy.init
+    :param exit_deadline: wall time from the end of the spin to the exit [s]
     :return: 0, the status ``spin`` returned, or 2 when the parameters were refused
     """
     # `kill -USR1` prints every thread's Python stack to stderr: what a hung node is doing.
@@ -130,6 +137,7 @@ def run(name, make_node, spin=bounded_spin, args=None):
         if node is None or node.context.ok():
             raise
     finally:
+        faulthandler.dump_traceback_later(exit_deadline, exit=True)
         if node is not None:
             farewell = node.farewell()
             node.destroy_node()
