@@ -281,10 +281,9 @@ class PlantIntegrator:
         :param dt: period [s]
         :raises NonFiniteStateError: when the integration yields NaN or ±inf
         """
-        torques = np.array(motor_torques, dtype=float)
+        torques = self.chain.checked_torques(motor_torques)
         if self.method in COMPILED_METHODS:
-            return self._compiled_step(self.chain.checked_state(x),
-                                       self.chain.checked_torques(torques), t0, dt)
+            return self._compiled_step(self.chain.checked_state(x), torques, t0, dt)
         # An unphysical model overflows on the way to failing; the check below reports it.
         with np.errstate(over='ignore', invalid='ignore'):
             solution = solve_ivp(lambda _t, y: self.chain.derivative(y, torques), (t0, t0 + dt), x,

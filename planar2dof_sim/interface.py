@@ -146,9 +146,14 @@ def stamp_nanoseconds(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
+def time_step(nanoseconds, control_period):
+    """Return the control step a sim time [ns] belongs to (the nearest one)."""
+    return round(nanoseconds / (control_period * 1e9))
+
+
 def stamp_step(stamp, control_period):
     """Return the control step a stamp belongs to (inverse of :func:`step_stamp`)."""
-    return round(stamp_nanoseconds(stamp) / (control_period * 1e9))
+    return time_step(stamp_nanoseconds(stamp), control_period)
 
 
 def point_nanoseconds(message):

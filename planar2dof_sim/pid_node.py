@@ -52,7 +52,7 @@ def window_setpoints(message, joint, control_period):
     if not message.points or joint not in message.joint_names:
         return [(interface.stamp_step(message.header.stamp, control_period), None)]
     i = list(message.joint_names).index(joint)
-    steps = [round(t / (control_period * 1e9)) for t in interface.point_nanoseconds(message)]
+    steps = [interface.time_step(t, control_period) for t in interface.point_nanoseconds(message)]
     return [(step, _joint_setpoint(point, i)) for step, point in zip(steps, message.points)]
 
 
