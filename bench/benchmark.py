@@ -60,7 +60,7 @@ MANEUVER_METHODS = ('DOPRI5', 'RK4', 'RK4@1e-4')
 #: machine).
 REPEATS = 3
 #: Runs of each node-set measurement and its reference, alternated: the median counts. The
-#: lockstep rate alone ranged 0.45–0.58 of the ping-pong over three pairs of one minute.
+#: lockstep rate alone ranged 0.45–0.58 of the ping-pong over three pairs of about 20 s.
 NODE_SET_REPEATS = 5
 
 

@@ -153,11 +153,7 @@ def timer_reference(period=1e-3, seconds=5.0, domain_id=DOMAIN_TIMER):
     :param period: timer period [s]
     :param seconds: how long to measure [s]
     """
-    count = int(round(seconds / period))
-    out = subprocess.run([sys.executable, '-c', TIMER_SCRIPT, str(period), str(count)],
-                         env=node_environment(domain_id), capture_output=True, text=True,
-                         timeout=60.0 + 3.0 * seconds, check=True).stdout
-    return out.splitlines()[0]
+    return _period_line(TIMER_SCRIPT, period, seconds, env=node_environment(domain_id))
 
 
 SLEEP_LOOP_SCRIPT = """
@@ -194,9 +190,14 @@ def sleep_loop_reference(period=1e-3, seconds=5.0, priority=50):
     :param period: loop period [s]
     :param seconds: how long to measure [s]
     """
+    return _period_line(SLEEP_LOOP_SCRIPT, period, seconds, str(priority))
+
+
+def _period_line(script, period, seconds, *arguments, env=None):
+    """Run a reference script (argv: period, count, arguments); return its first line."""
     count = int(round(seconds / period))
-    out = subprocess.run([sys.executable, '-c', SLEEP_LOOP_SCRIPT, str(period), str(count),
-                          str(priority)], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, '-c', script, str(period), str(count), *arguments],
+                         env=env, capture_output=True, text=True,
                          timeout=60.0 + 3.0 * seconds, check=True).stdout
     return out.splitlines()[0]
 
