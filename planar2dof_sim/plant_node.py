@@ -78,12 +78,13 @@ class Plant(Node):
         self.published = 0
         # Subscribers matched per topic, kept by the middleware's matched events: the step
         # asks a dict instead of the middleware (about 1.2 µs a topic, 10 topics a step).
-        self._matched = {topic.name: 0 for topic in self._own_topics()}
+        own_topics = self._own_topics()
+        self._matched = {topic.name: 0 for topic in own_topics}
         self._topic_publishers = {
             topic.name: self.create_publisher(
                 topic.type, topic.name, topic.qos, event_callbacks=PublisherEventCallbacks(
                     matched=lambda info, name=topic.name: self._on_matched(name, info)))
-            for topic in self._own_topics()}
+            for topic in own_topics}
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
         self._start_timer = self.create_timer(0.05, self._try_start)
@@ -264,7 +265,8 @@ class Plant(Node):
         wall = time.monotonic() - self._run_started
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
-                               f'messages per topic, {self.marker_arrays} marker arrays; '
+                               'messages per topic with a subscriber, '
+                               f'{self.marker_arrays} marker arrays; '
                                f'{STEPS_PER_SECOND} {self.step / wall:.1f}, real-time factor '
                                f'{self.step * self.dt / wall:.3f}')
         if self.period_clock is not None:
