@@ -9,10 +9,12 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
   cat <<USAGE
-usage: ./launch.sh [--realtime|--lockstep] [--duration S] [--params FILE] [--no-record]
-                   [--bag NAME]
+usage: ./launch.sh [--lockstep|--realtime|--free-running] [--duration S] [--params FILE]
+                   [--no-record] [--no-report] [--bag NAME]
   --lockstep     step when every PID answered the current step (default; deterministic)
-  --realtime     step on the wall clock with the latest commands
+  --realtime     lockstep paced by the wall clock (sim time falls behind when the node
+                 set is late)
+  --free-running step on the wall clock with the newest commands (latency studies)
   --duration S   simulated time [s] (default: run_duration, 10 s)
   --params FILE  ROS parameter file (default: the installed config/params.yaml)
   --no-record    do not start the recorder (and write no report)
@@ -24,6 +26,7 @@ mode=lockstep duration='' params_file='' record=1 report=1 bag_name=''
 while [ $# -gt 0 ]; do
   case "$1" in
     --realtime) mode=realtime ;;
+    --free-running) mode=free_running ;;
     --lockstep) mode=lockstep ;;
     --duration) duration=${2:?--duration needs a value}; shift ;;
     --params) params_file=$(realpath "${2:?--params needs a file}"); shift ;;
@@ -47,20 +50,24 @@ run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)}
 logs="log/runs/$run_id"
 mkdir -p "$logs" bags
 [ -n "$params_file" ] || params_file="$root/install/planar2dof_sim/share/planar2dof_sim/config/params.yaml"
-common=(--params-file "$params_file" -p "plant.mode:=$mode" -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
+common=(--params-file "$params_file" -p "plant.mode:=$mode" -p plant.wait_for_controllers:=true -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
 [ -n "$duration" ] && common+=(-p "run_duration:=$duration")
 
 exe() {  # ros2 run where a ROS install provides it, else the same installed executable
   if command -v ros2 >/dev/null 2>&1; then echo "ros2 run planar2dof_sim $1"
   else echo "$root/install/planar2dof_sim/lib/planar2dof_sim/$1"; fi
 }
+# Every node stops by itself once this shell is gone, even SIGKILLed (node_main.watch_launcher).
+export PLANAR2DOF_SIM_LAUNCHER_PID=$$
 declare -A pids=()
+: > "$logs/pids"
 start() {  # name, executable, args...: own process group, output to the run's log folder
   local name=$1; shift
   : > "$logs/$name.log"  # exists before anyone tails it
   # shellcheck disable=SC2046
   setsid $(exe "$1") "${@:2}" > "$logs/$name.log" 2>&1 &
   pids[$name]=$!
+  echo "$name ${pids[$name]}" >> "$logs/pids"  # which PID was which, after the fact
 }
 stop_all() {
   local name
@@ -80,7 +87,15 @@ stop_all() {
     fi
   done
 }
-trap 'stop_all; exit 130' INT TERM
+reap() {  # wait for every node still listed; report each non-zero exit status
+  local name rc
+  for name in "${!pids[@]}"; do
+    rc=0
+    wait "${pids[$name]}" || rc=$?
+    [ $rc = 0 ] || { echo "launch.sh: $name exited with status $rc" >&2; status=1; }
+  done
+}
+trap 'stop_all; reap; exit 130' INT TERM
 
 if [ $record = 1 ]; then
   bag="bags/$run_id"
@@ -121,11 +136,7 @@ if [ $status = 0 ]; then
 fi
 kill "$tail_pid" 2>/dev/null || true
 stop_all
-for name in "${!pids[@]}"; do
-  rc=0
-  wait "${pids[$name]}" || rc=$?
-  [ $rc = 0 ] || { echo "launch.sh: $name exited with status $rc" >&2; status=1; }
-done
+reap
 [ $status = 0 ] || echo "launch.sh: plant exited with status $status (see $logs/plant.log)" >&2
 
 if [ $record = 1 ]; then

@@ -211,15 +211,32 @@ SCHEMA = {spec.name: spec for spec in (
               minimum=0.0, minimum_inclusive=False, maximum=0.1),
     ParamSpec('run_duration', 10.0, 's', 'simulated time of a run',
               minimum=0.0, minimum_inclusive=False),
-    ParamSpec('plant.mode', 'lockstep', '',
-              'lockstep: step once the command of every joint for the current step is in; '
-              'realtime: step on the wall clock with the latest commands (zero-order hold)',
-              choices=('lockstep', 'realtime')),
+    ParamSpec('plant.mode', 'realtime', '',
+              'lockstep: step once every joint\'s command for the current step is in, as fast '
+              'as the node set answers (deterministic; launch.sh\'s default); realtime: the '
+              'same, never before the step\'s wall-clock deadline (sim time falls behind when '
+              'the node set is late; a joint without a live controller gets the safe torque); '
+              'free_running: step on the wall clock with the newest command of each joint, '
+              'whatever state it answered (for latency studies)',
+              choices=('lockstep', 'realtime', 'free_running')),
+    ParamSpec('plant.real_time_factor', 1.0, '',
+              'realtime and free_running: sim time per wall time the plant aims at (0.5: half '
+              'speed, 2: twice as fast)', minimum=0.0, minimum_inclusive=False, maximum=100.0),
+    ParamSpec('plant.wait_for_controllers', False, '',
+              'realtime and free_running: before stepping, wait until a controller answered '
+              'step 0 for every joint (launch.sh sets it; lockstep always waits)',
+              choices=(True, False)),
+    ParamSpec('plant.max_command_age', 5, 'control periods',
+              'free_running: warn when an applied command answered a state older than this',
+              minimum=0, maximum=100000, integer=True),
     ParamSpec('plant.exit_when_done', True, '',
-              'plant exits (status 0) after publishing /run_complete', choices=(True, False)),
+              'plant exits (status 0) after publishing /run_complete; false: it goes on '
+              'stepping (the trajectory holds its end point) until a signal',
+              choices=(True, False)),
     ParamSpec('plant.command_timeout', 0.5, 's',
-              'watchdog: wall time after which a joint without commands is silent (realtime: '
-              'safe torque 0 N·m; lockstep: reported while the plant waits)',
+              'watchdog: wall time after which a joint without commands is silent (realtime, '
+              'free_running: dropped, safe torque 0 N·m; lockstep: reported while the plant '
+              'waits)',
               minimum=0.0, minimum_inclusive=False),
     ParamSpec('plant.realtime_priority', 50, '',
               'realtime mode: SCHED_FIFO priority of the plant thread that steps the model (1 '

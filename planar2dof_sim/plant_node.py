@@ -15,11 +15,23 @@
 """
 ``plant``: owns the model state and the simulation clock; publishes what the arm does.
 
-Lockstep (default): the plant publishes the state of step k, waits until it holds the
-effort command of every joint stamped for step k, integrates one control period with those
-efforts held, and publishes step k + 1. Realtime: once every joint has answered step 0, a
-wall-clock timer steps the model every control period with the latest command of each
-joint (zero-order hold).
+Three ways to step (``plant.mode``; the README's modes table says what each guarantees):
+
+- lockstep: the plant publishes the state of step k, waits until it holds the effort
+  command of every joint stamped for step k, integrates one control period with those
+  efforts held, and publishes step k + 1, as fast as the node set answers.
+- realtime (the default): lockstep paced by the wall clock. Step k → k + 1 waits for the
+  command of every live joint for step k and for the deadline of step k + 1 (one control
+  period / ``plant.real_time_factor`` of wall time after the last one). When the node set
+  is late, sim time falls behind wall time instead of the physics running on stale
+  commands. A joint without a controller (none yet, or one silent for
+  ``plant.command_timeout``) gets the safe torque; a controller joins with its first answer
+  to the current step. So the plant alone is a device that steps and publishes at once.
+- free_running: a wall-clock timer steps the model every period with the newest command of
+  each joint, whatever state it answered (zero-order hold); each command's age is measured.
+
+A run's ``run_duration`` ends with /run_complete (and the plant's exit, unless
+``plant.exit_when_done`` is false).
 """
 
 import math
@@ -42,6 +54,7 @@ from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
 from .node_main import bounded_spin, run, Throttle
+from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters
 
 #: Words before the achieved step rate in the run-complete line (benchmarks read it).
@@ -49,6 +62,10 @@ STEPS_PER_SECOND = 'control steps per wall-clock second'
 
 #: Wall time without an answer after which the plant sends the current step again [s].
 RESEND_PERIOD = 0.25
+#: Period of the watch timer: re-sends and the watchdog of a plant that waits [s].
+WATCH_PERIOD = 0.05
+#: A paced plant below this share of its real-time factor target says so (WARN).
+BEHIND_SHARE = 0.9
 
 
 class Plant(Node):
@@ -63,18 +80,30 @@ class Plant(Node):
         self.dt = self.values['control_period']
         self.n_steps = closed_loop.step_count(self.values)
         self.step = 0
-        self.applied = [0.0] * self.chain.n_links
+        self.applied = [SAFE_TORQUE] * self.chain.n_links
+        mode = self.values['plant.mode']
+        self.lockstep = mode == 'lockstep'
+        self.free_running = mode == 'free_running'
+        # Lockstep waits for every joint from the start; the other modes for what joins.
         self.gate = CommandGate(self.joint_names, self.values['pid.effort_limit'],
-                                self.values['plant.command_timeout'])
+                                self.values['plant.command_timeout'],
+                                stepped=not self.free_running,
+                                live=self.joint_names if self.lockstep else ())
+        self.wait_for_controllers = self.lockstep or self.values['plant.wait_for_controllers']
+        # Wall time per control step of the realtime modes [s].
+        self.period = self.dt / self.values['plant.real_time_factor']
         self.silent = []
         self._throttle = Throttle()
+        self._age_throttle = Throttle()
         self.done = False
+        self.completed = False
         self.markers = ArmMarkers(self.chain)
         self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
         self.marker_step = None
         self.marker_arrays = 0
         self.exit_code = 0
         self.started = False
+        self.stepping = False  # lockstep: True from the start; else once the clock runs
         self.published = 0
         # Subscribers matched per topic, kept by the middleware's matched events: the step
         # asks a dict instead of the middleware (about 1.2 µs a topic, 10 topics a step).
@@ -87,19 +116,28 @@ class Plant(Node):
             for topic in own_topics}
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
-        self._start_timer = self.create_timer(0.05, self._try_start)
+        self._start_timer = self.create_timer(WATCH_PERIOD, self._try_start)
         self._step_started = time.monotonic()
-        self._resend_timer = None
-        self._realtime_timer = None
-        self.lockstep = self.values['plant.mode'] == 'lockstep'
-        # Realtime only: the start of every step, preallocated for the whole run.
+        self._watch_timer = None
+        self._step_timer = None
+        self.rate = None
+        self.clock = None
+        # Realtime modes only: the start of every step and (free running) every command's
+        # age, preallocated for the whole run.
         self.period_clock = None if self.lockstep else PeriodStatistics(self.n_steps)
+        self.ages = CommandAges(self.n_steps, self.joint_names) if self.free_running else None
         if not self.lockstep:
             self._raise_priority(self.values['plant.realtime_priority'])
+        waits = 'waiting for the node set' if self.wait_for_controllers else (
+            'stepping as soon as the recorder matched' if self.values['wait_for_recorder']
+            else 'stepping at once; controllers join when they answer')
         self.get_logger().info(
-            f'plant: {self.chain.n_links} links, mode {self.values["plant.mode"]}, '
-            f'control period {self.dt * 1e3:g} ms, run {self.values["run_duration"]:g} s, '
-            f'integrator {self.values["integrator.method"]}; waiting for the node set')
+            f'plant: {self.chain.n_links} links, mode {mode}, control period '
+            f'{self.dt * 1e3:g} ms'
+            + ('' if self.lockstep else
+               f', real-time factor target {self.values["plant.real_time_factor"]:g}')
+            + f', run {self.values["run_duration"]:g} s, integrator '
+            f'{self.values["integrator.method"]}; {waits}')
 
     def _raise_priority(self, priority):
         """
@@ -107,8 +145,7 @@ class Plant(Node):
 
         Called before the executor exists: the executor's timer thread, created from this
         one, inherits the policy. Other processes on the same cores (the PIDs, the planner)
-        then no longer delay a step by a time slice (measured: 77 % of periods within ±10 %
-        of 1 ms without, 95 % with, on 2 cores shared by the whole node set).
+        then no longer delay a step by a time slice.
         """
         if priority == 0:
             return
@@ -131,21 +168,23 @@ class Plant(Node):
 
     def _required_subscribers(self, topic_name):
         recorder = 1 if self.values['wait_for_recorder'] else 0
+        controllers = self.wait_for_controllers
         if topic_name == interface.JOINT_STATES.name:
-            return len(self.joint_names) + recorder
+            return len(self.joint_names) * controllers + recorder
         if topic_name == interface.CLOCK.name:
-            return 1 + recorder
+            return controllers + recorder
         if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
                           interface.DIAGNOSTICS.name):
             return 0  # latched, or nothing a run waits for
         return recorder
 
     def _try_start(self):
-        # Both modes start with the controllers and the planner matched: a realtime run
-        # that began before discovery finished would spend its first seconds uncontrolled.
-        if self.count_publishers(interface.EFFORT_COMMANDS.name) < len(self.joint_names):
-            return
-        if self.count_publishers(interface.SETPOINT.name) < 1:
+        # A run that waits for its controllers starts with them and the planner matched:
+        # one that began before discovery finished would spend its first seconds
+        # uncontrolled.
+        if self.wait_for_controllers and (
+                self.count_publishers(interface.EFFORT_COMMANDS.name) < len(self.joint_names)
+                or self.count_publishers(interface.SETPOINT.name) < 1):
             return
         # Matched, not only discovered: a reliable writer delivers to a reader it matched.
         if any(self._matched[name] < self._required_subscribers(name)
@@ -153,43 +192,100 @@ class Plant(Node):
             return
         self._start_timer.cancel()
         self.started = True
-        self._run_started = time.monotonic()
-        self.get_logger().info('plant: node set matched, run starts')
+        self.get_logger().info('plant: node set matched, run starts' if self.wait_for_controllers
+                               else 'plant: run starts')
         self._topic_publishers[interface.RUN_PARAMETERS.name].publish(
             String(data=params.ros_parameter_file(self.values)))
         self._publish_state()
-        # Realtime too waits, re-sending step 0, until every joint has answered it once: a
-        # controller matched but still discovering its own subscribers would otherwise leave
-        # its joint at the safe torque for the first seconds.
-        self._resend_timer = self.create_timer(RESEND_PERIOD, self._resend)
+        self._watch_timer = self.create_timer(WATCH_PERIOD, self._on_watch)
+        if self.lockstep:
+            self._start_stepping()
+        elif not self.wait_for_controllers:
+            self.get_logger().info(
+                f'plant: no controller commands {", ".join(self.joint_names)} yet: safe torque '
+                f'{SAFE_TORQUE:g} N·m until one answers')
+            self._start_stepping()
+        # Else the realtime modes wait, re-sending step 0, until every joint answered it once:
+        # a controller matched but still discovering its own subscribers would otherwise
+        # leave its joint at the safe torque for the first seconds.
+
+    def _start_stepping(self):
+        self.stepping = True
+        now = time.monotonic()
+        self.rate = RateMeter(now)
+        if self.lockstep:
+            return
+        self.clock = StepClock(now, self.period)
+        if self.wait_for_controllers:
+            self.get_logger().info('plant: every joint commanding, realtime stepping starts')
+        self._step_timer = self.create_timer(self.period, self._on_tick)
 
     def _on_command(self, msg):
-        current = (self.step if self.started else -1) if self.lockstep else None
-        reason = self.gate.offer(list(msg.name), list(msg.effort),
-                                 interface.stamp_step(msg.header.stamp, self.dt), current,
-                                 time.monotonic())
-        if reason is not None:
+        now = time.monotonic()
+        live = len(self.gate.live)
+        reasons = self.gate.offer(list(msg.name), list(msg.effort),
+                                  interface.stamp_step(msg.header.stamp, self.dt),
+                                  self.step if self.started else -1, now)
+        if reasons:
             self._report()
-        elif self.lockstep and self.gate.complete():
-            self._advance()
-        elif not self.lockstep and self._realtime_timer is None and self.gate.complete():
-            self._resend_timer.cancel()
-            self._run_started = time.monotonic()
-            self.get_logger().info('plant: every joint commanding, realtime stepping starts')
-            self._realtime_timer = self.create_timer(self.dt, self._advance)
-
-    def _advance(self):
+        if len(self.gate.live) != live and self.stepping and not self.lockstep:
+            joined = [name for name in msg.name if name in self.gate.live]
+            self.get_logger().info(f'plant: controller of {", ".join(joined)} answers from step '
+                                   f'{self.step} on')
         if self.done:
             return
-        if self.lockstep:
-            self.applied = self.gate.take()
-        else:
-            now = time.monotonic()
+        if not self.stepping:
+            if self.started and len(self.gate.held) == len(self.joint_names):
+                self._start_stepping()
+        elif not self.free_running and self.gate.ready(self.step) and (
+                self.lockstep or self.clock.due(self.step, now)):
+            self._advance(now)
+
+    def _on_tick(self):
+        """One wall-clock deadline of the realtime modes (timer at plant.real_time_factor)."""
+        now = time.monotonic()
+        if not self.done and self.clock.due(self.step, now) and (
+                self.free_running or self.gate.ready(self.step)):
+            self._advance(now)
+
+    def _on_watch(self):
+        """Re-send a step nobody answered, and watch the controllers of a waiting plant."""
+        if self.done:
+            return
+        now = time.monotonic()
+        if self.lockstep or not self.stepping:
+            waiting = (self.gate.waiting(self.step) if self.lockstep else
+                       [name for name in self.joint_names if name not in self.gate.held])
+            self._watch([name for name in waiting
+                         if name in self.gate.silent(now, since=self._step_started)],
+                        f'lockstep waits at step {self.step}' if self.lockstep
+                        else 'realtime stepping waits for its first command')
+        elif not self.free_running:
+            # Silent: live, without an answer to the current step, and nothing accepted for
+            # longer than the timeout (a joint that answered waits for the next state).
+            silent = [name for name in self.gate.waiting(self.step)
+                      if name in self.gate.silent(now)]
+            self.gate.drop(silent)
+            dropped = [name for name in self.silent if name not in self.gate.live]
+            self._watch(sorted(set(silent + dropped), key=self.joint_names.index),
+                        f'applying the safe torque {SAFE_TORQUE:g} N·m')
+            if silent and self.gate.ready(self.step) and self.clock.due(self.step, now):
+                self._advance(now)
+        if now - self._step_started >= RESEND_PERIOD:
+            self._publish_state()
+
+    def _advance(self, now):
+        if self.free_running:
             self.period_clock.tick(now)
-            self.applied = self.gate.hold(now)
-            self._watch(self.gate.silent(now, since=self._run_started),
-                        'applying the safe torque '
-                        f'{SAFE_TORQUE:g} N·m')
+            self.applied = self.gate.latest(now)
+            self._note_ages(self.gate.ages(self.step))
+            self._watch([name for name in self.gate.silent(now, since=self.rate.start)
+                         if name in self.gate.held],
+                        f'applying the safe torque {SAFE_TORQUE:g} N·m')
+        else:
+            if not self.lockstep:
+                self.period_clock.tick(now)
+            self.applied = self.gate.efforts(self.step)
         try:
             self.state = self.integrator.step(self.state, self.applied, self.step * self.dt,
                                               self.dt)
@@ -202,24 +298,42 @@ class Plant(Node):
         self._publish_state()
         if self.step % round(1.0 / self.dt) == 0:
             self._log_progress()
-        if self.step >= self.n_steps:
+        if self.step == self.n_steps:
             self._finish()
 
-    def _log_progress(self):
-        wall = time.monotonic() - self._run_started
-        self.get_logger().info(f'plant: t = {self.step * self.dt:.3f} s, real-time factor '
-                               f'{self.step * self.dt / wall:.3f}')
+    def _note_ages(self, ages):
+        self.ages.note(ages)
+        limit = self.values['plant.max_command_age']
+        if max(ages) > limit and self._age_throttle.ready():
+            old = ', '.join(f'{name} {age}' for name, age in zip(self.joint_names, ages)
+                            if age > limit)
+            message = (f'command older than plant.max_command_age = {limit} control periods '
+                       f'applied at step {self.step}: {old}')
+            self.get_logger().warning(f'plant: {message}')
+            self._diagnose(DiagnosticStatus.WARN, 'command age', message)
 
-    def _resend(self):
-        if self.done:
-            return
+    def _log_progress(self):
         now = time.monotonic()
-        waiting = [name for name in self.joint_names if name not in self.gate.pending]
-        self._watch([name for name in self.gate.silent(now, since=self._step_started)
-                     if name in waiting], f'lockstep waits at step {self.step}' if self.lockstep
-                    else 'realtime stepping waits for its first command')
-        if now - self._step_started >= RESEND_PERIOD:
-            self._publish_state()
+        sim_time = self.step * self.dt
+        overall = self.rate.overall(now, sim_time)
+        recent = self.rate.recent(now, sim_time)
+        self.get_logger().info(f'plant: t = {sim_time:.3f} s, real-time factor {overall:.3f}')
+        values = {'sim_time': f'{sim_time:.3f}', 'real_time_factor': f'{overall:.3f}',
+                  'real_time_factor_last_second': f'{recent:.3f}'}
+        level, message = DiagnosticStatus.OK, f'real-time factor {overall:.3f}'
+        if not self.lockstep:
+            target = self.values['plant.real_time_factor']
+            values['target'] = f'{target:g}'
+            if recent < BEHIND_SHARE * target:
+                level = DiagnosticStatus.WARN
+                message = (f'sim time runs at {recent:.2f}× wall time (target {target:g}×): '
+                           'the node set answers late')
+        if self.free_running:
+            for name, (mean, _p99, top) in self.ages.statistics().items():
+                if mean is not None:
+                    values[f'{name}_command_age_mean'] = f'{mean:.2f}'
+                    values[f'{name}_command_age_max'] = str(top)
+        self._diagnose(level, 'timing', message, values)
 
     def _watch(self, silent, action):
         """Say once when joints fall silent or come back (watchdog, plant.command_timeout)."""
@@ -237,7 +351,8 @@ class Plant(Node):
 
     def _report(self):
         """Log and publish the rejection counts, at most once per REPORT_PERIOD."""
-        if not self._throttle.ready():
+        faults = self.gate.faults()
+        if not any(faults.values()) or not self._throttle.ready():
             return
         counts = self.gate.counts()
         message = 'rejected effort commands: ' + ', '.join(
@@ -255,22 +370,28 @@ class Plant(Node):
         self._topic_publishers[interface.DIAGNOSTICS.name].publish(array)
 
     def _finish(self):
-        self.done = True
+        self.completed = True
+        self.done = self.values['plant.exit_when_done']
         self._topic_publishers[interface.RUN_COMPLETE.name].publish(Bool(data=True))
-        if any(self.gate.counts().values()):
-            self._throttle = Throttle()
-            self._report()
+        self._throttle = Throttle()
+        self._report()
         angles = ', '.join(f'{name} {math.degrees(a):.4f}°' for name, a in
                            zip(self.joint_names, self._last_outputs.joint_angles))
-        wall = time.monotonic() - self._run_started
+        now = time.monotonic()
+        wall = now - self.rate.start
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
                                'messages per topic with a subscriber, '
                                f'{self.marker_arrays} marker arrays; '
                                f'{STEPS_PER_SECOND} {self.step / wall:.1f}, real-time factor '
-                               f'{self.step * self.dt / wall:.3f}')
+                               f'{self.rate.overall(now, self.step * self.dt):.3f}')
         if self.period_clock is not None:
-            self.get_logger().info(f'plant: {self.period_clock.summary(self.dt)}')
+            self.get_logger().info(f'plant: {self.period_clock.summary(self.period)}')
+        if self.ages is not None:
+            self.get_logger().info(f'plant: {self.ages.summary()}')
+        if not self.done:
+            self.get_logger().info('plant: plant.exit_when_done is false: stepping on until '
+                                   'a signal')
 
     def flush(self, timeout=2.0):
         """Wait until every subscriber acknowledged what was published (reliable QoS) [s]."""
@@ -317,7 +438,7 @@ class Plant(Node):
                  wrench.wrench.torque.z) = torque
                 publisher.publish(wrench)
         new_marker_step = self.step != self.marker_step and (
-            self.step % self.marker_every == 0 or self.step >= self.n_steps)
+            self.step % self.marker_every == 0 or self.step == self.n_steps)
         if new_marker_step:  # a re-sent step would put its point in the trail twice
             if publisher := self._listened(interface.MARKERS.name):
                 publisher.publish(self.markers.build(out, stamp))
@@ -339,43 +460,6 @@ class Plant(Node):
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""
         return ''
-
-
-class PeriodStatistics:
-    """
-    Wall-clock start of every realtime step, for the achieved period and its jitter.
-
-    :param capacity: most steps a run has (preallocated: nothing is allocated per step)
-    """
-
-    def __init__(self, capacity):
-        self._starts = np.empty(capacity + 1)
-        self.count = 0
-
-    def tick(self, now):
-        """Note the start of one step at monotonic time ``now`` [s]."""
-        if self.count < self._starts.size:
-            self._starts[self.count] = now
-            self.count += 1
-
-    def periods(self):
-        """Return the wall time between consecutive step starts [s]."""
-        return np.diff(self._starts[:self.count])
-
-    def summary(self, period):
-        """
-        Return one line: achieved rate, period p50 / p99 and the share within ±10 %.
-
-        :param period: the control period the timer aims at [s]
-        """
-        periods = self.periods()
-        if periods.size == 0:
-            return 'realtime periods: none measured'
-        p50, p99 = np.percentile(periods, [50, 99])
-        within = np.mean(np.abs(periods - period) <= 0.1 * period) * 100.0
-        return (f'realtime periods: {periods.size} measured, rate {1.0 / periods.mean():.1f} Hz, '
-                f'p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, {within:.1f} % within '
-                f'±10 % of {period * 1e3:g} ms')
 
 
 def _matrix(rows, labels):

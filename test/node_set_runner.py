@@ -102,7 +102,8 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     logs = tmp_path / 'logs'
     logs.mkdir()
     env = node_environment(domain_id)
-    common = ['-p', f'run_duration:={RUN_DURATION}', '-p',
+    common = ['-p', 'plant.mode:=lockstep', '-p', 'plant.wait_for_controllers:=true',
+              '-p', f'run_duration:={RUN_DURATION}', '-p',
               f'wait_for_recorder:={str(record).lower()}'] + list(extra)
     processes = {}
     if record:
