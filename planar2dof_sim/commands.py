@@ -35,7 +35,8 @@ joint whatever step it answered (:meth:`CommandGate.latest`), and the difference
 command's age.
 
 Live joints are the ones whose controller a stepped plant waits for. Every entry it
-accepts (one for the current step) makes its joint live; :meth:`CommandGate.drop` removes the silent.
+accepts (one for the current step) makes its joint live; :meth:`CommandGate.drop` removes
+the silent ones.
 Watchdog (like ros2_control's ``cmd_timeout``): a joint whose last accepted command is
 older than ``timeout`` [s of wall time] is silent.
 """

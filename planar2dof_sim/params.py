@@ -212,9 +212,9 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('run_duration', 10.0, 's', 'simulated time of a run',
               minimum=0.0, minimum_inclusive=False),
     ParamSpec('plant.mode', 'realtime', '',
-              'lockstep: step once every joint\'s command for the current step is in, as fast '
-              'as the node set answers (deterministic; launch.sh\'s default); realtime: the '
-              'same, never before the step\'s wall-clock deadline (sim time falls behind when '
+              "lockstep: step once every joint's command for the current step is in, as fast "
+              "as the node set answers (deterministic; launch.sh's default); realtime: the "
+              "same, never before the step's wall-clock deadline (sim time falls behind when "
               'the node set is late; a joint without a live controller gets the safe torque); '
               'free_running: step on the wall clock with the newest command of each joint, '
               'whatever state it answered (for latency studies)',

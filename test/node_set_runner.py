@@ -26,9 +26,8 @@ import signal
 import subprocess
 import time
 
-from planar2dof_sim import interface, params
-from planar2dof_sim.bag import read_bag
-from rclpy.serialization import deserialize_message
+from planar2dof_sim import interface
+from planar2dof_sim.bag_reader import read_run
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim'
@@ -128,12 +127,44 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
 
 
 def joint_states(bag):
-    """Return {step: (position, velocity, effort)} of /joint_states in a bag."""
-    dt = params.load()['control_period']
-    states = {}
-    for topic, _type, _time, data in read_bag(bag):
-        if topic == interface.JOINT_STATES.name:
-            msg = deserialize_message(data, interface.JOINT_STATES.type)
-            states[interface.stamp_step(msg.header.stamp, dt)] = (
-                tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
-    return states
+    """
+    Return {step: (position, velocity, effort)} of /joint_states in a bag, via the bag reader.
+
+    One entry per step (re-sends collapsed, the first kept); steps of the run's own
+    control_period.
+    """
+    run = read_run(bag)
+    states = run.streams[interface.JOINT_STATES.name]
+    return {interface.time_step(int(stamp), run.values['control_period']): tuple(
+        tuple(values) for values in row.tolist()) for stamp, row in zip(states.stamps,
+                                                                          states.rows)}
+
+
+#: Topics the plant publishes once per control step (every one recorded in a test run).
+PER_STEP_TOPICS = ('/clock', '/joint_states', '/link_poses', '/link_momenta', '/end_effector',
+                   '/energy', '/joint1/reaction', '/joint2/reaction')
+
+
+def published_and_recorded(bag, logs):
+    """
+    Return {topic: (published, recorded)} of a run's stream topics.
+
+    Published counts come from the nodes' own last lines (plant: messages per topic with a
+    subscriber, which counts a re-sent step again; PIDs: commands; planner: setpoint
+    windows), recorded ones from the bag's index.
+    """
+    from planar2dof_sim.bag import bag_message_counts
+    import re
+
+    def number(name, pattern):
+        return int(re.search(pattern, (logs / f'{name}.log').read_text()).group(1))
+
+    counts = bag_message_counts(bag)
+    plant = number('plant', r'published (\d+) messages per topic')
+    pairs = {topic: (plant, counts.get(topic, 0)) for topic in PER_STEP_TOPICS}
+    pairs['/effort_commands'] = (
+        sum(number(f'pid{j}', r'published (\d+) commands') for j in (1, 2)),
+        counts.get('/effort_commands', 0))
+    pairs['/setpoint'] = (number('trajectory', r'published (\d+) setpoint messages'),
+                          counts.get('/setpoint', 0))
+    return pairs

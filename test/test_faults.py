@@ -54,7 +54,7 @@ def flood(domain_id, stop_event, sent):
     bad = [JointState(name=['joint1'], effort=[math.nan]),
            JointState(name=['joint2'], effort=[math.inf]),
            JointState(name=['joint9'], effort=[1.0]),
-           JointState(name=['joint1', 'joint2'], effort=[1.0, 1.0]),
+           JointState(name=['joint1', 'joint1'], effort=[1.0, 1.0]),
            JointState(name=['joint1'], effort=[])]
     far_future = JointState(name=['joint1'], effort=[1e6])
     far_future.header.stamp.sec = 10_000  # a finite, huge effort for a step never current
@@ -198,7 +198,7 @@ def test_every_node_exits_within_a_second_and_cleans_up(tmp_path, signum, reliab
     }
     try:
         for name, line in (('recorder', 'recorder ready:'), ('trajectory', 'knots at'),
-                           ('pid1', 'anti-windup'), ('plant', 'waiting for the node set')):
+                           ('pid1', 'anti-windup'), ('plant', 'run starts')):
             wait_for_line(logs, name, line, processes[name])
         for name, process in processes.items():
             sent = time.monotonic()

@@ -23,7 +23,7 @@ import re
 import threading
 import time
 
-from node_set_runner import joint_states, run_node_set
+from node_set_runner import joint_states, published_and_recorded, run_node_set
 from planar2dof_sim.bag import bag_message_counts
 
 LOAD_DURATION = 60.0  # [s] of sim time
@@ -55,21 +55,13 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
                                     watch_recorder, timeout=LOAD_DURATION / 0.1)
     assert all(code == 0 for code in codes.values()), codes
     counts = bag_message_counts(bag)
-    plant = int(re.search(r'published (\d+) messages per topic',
-                          (logs / 'plant.log').read_text()).group(1))
     # Every step is in the bag; a step the plant had to re-send (no answer within 0.25 s)
     # counts twice in what it published, and the bag must hold those copies too.
     steps = round(LOAD_DURATION / 1e-3) + 1
-    assert plant >= steps and sorted(joint_states(bag)) == list(range(steps))
-    per_step = ['/clock', '/joint_states', '/link_poses', '/link_momenta', '/end_effector',
-                '/energy', '/joint1/reaction', '/joint2/reaction']
-    assert all(counts[topic] == plant for topic in per_step), counts
-    pids = sum(int(re.search(r'published (\d+) commands', (logs / f'pid{j}.log').read_text())
-                   .group(1)) for j in (1, 2))
-    assert counts['/effort_commands'] == pids
-    setpoints = int(re.search(r'published (\d+) setpoint messages',
-                              (logs / 'trajectory.log').read_text()).group(1))
-    assert counts['/setpoint'] == setpoints
+    assert sorted(joint_states(bag)) == list(range(steps))
+    pairs = published_and_recorded(bag, logs)
+    assert pairs['/joint_states'][0] >= steps
+    assert all(published == recorded for published, recorded in pairs.values()), pairs
     # Memory: after the first tenth of the run the recorder's RSS may not keep growing.
     assert len(samples) > 10
     warm = samples[len(samples) // 10][1]
