@@ -18,10 +18,15 @@ The closed loop of the paper, in one process: trajectory → PID per joint → p
 Control runs at a fixed period dt with a zero-order hold, exactly as in the ROS lockstep
 loop: at t_k = k·dt the controllers read the joint state and the setpoint for t_k, and the
 plant integrates over [t_k, t_k + dt) with those efforts held.
+
+``command_delay`` N models the late commands of the realtime mode as a pure measurement
+delay of N·dt: the controllers at t_k read the joint state of t_(k−N) (the initial state
+while k < N), with the setpoint of t_k.
 """
 
 from dataclasses import dataclass
 import math
+from numbers import Integral
 
 import numpy as np
 
@@ -136,13 +141,23 @@ def control_efforts(controllers, q_des, qd_des, q, qd):
     return [c.update(q_des[j], qd_des[j], q[j], qd[j]) for j, c in enumerate(controllers)]
 
 
-def run(values, progress=None):
+def run(values, progress=None, command_delay=0):
     """
     Run the closed loop for ``run_duration`` and return its :class:`RunRecord`.
 
+    The record holds the true joint state of every instant; only the controllers see it
+    ``command_delay`` periods late.
+
     :param values: validated flat parameters
     :param progress: optional callable(k, n_steps) called every control period
+    :param command_delay: measurement delay of the controllers [control periods], an
+        integer >= 0; 0 is the undelayed loop
+    :raises ValueError: if ``command_delay`` is not an integer >= 0
     """
+    if isinstance(command_delay, bool) or not isinstance(command_delay, Integral) or (
+            command_delay < 0):
+        raise ValueError(f'command_delay = {command_delay!r} must be an integer >= 0 '
+                         '[control periods]')
     chain, integrator, x = build_plant(values)
     trajectory = build_trajectory(values)
     controllers = build_controllers(values)
@@ -150,13 +165,17 @@ def run(values, progress=None):
     n_steps = step_count(values)
     states = np.empty((n_steps + 1, chain.state_size))
     rows = []
+    measured = []
     for k in range(n_steps + 1):
         t = k * dt
         states[k] = x
         # The same encoder values ChainOutputs reports (bit for bit), at a fraction of the cost.
         q, qd = chain.joint_angles(x)
         q_des, qd_des, _ = trajectory.sample(t)
-        tau = control_efforts(controllers, q_des, qd_des, q, qd)
+        measured.append((q, qd))
+        # Before t = N·dt a delayed sensor still shows the initial state (k = 0).
+        q_seen, qd_seen = measured[max(k - command_delay, 0)]
+        tau = control_efforts(controllers, q_des, qd_des, q_seen, qd_seen)
         rows.append((t, q, qd, tau, q_des, qd_des))
         if k < n_steps:
             x = integrator.step(x, tau, t, dt)
@@ -171,6 +190,21 @@ def run(values, progress=None):
                      stored_energy=stored,
                      actuator_work=states[:, chain.actuator_work_index].copy(),
                      dissipated_energy=states[:, chain.dissipated_energy_index].copy())
+
+
+def saturation(tau, limits):
+    """
+    Return (share of instants with any joint at its limit, peak |tau| per joint [N·m]).
+
+    An instant counts as saturated when |tau| >= limit for at least one joint: the PID
+    clips to exactly ±limit, so equality is the saturated case.
+
+    :param tau: efforts, one row per instant [N·m]
+    :param limits: effort limit per joint [N·m]
+    """
+    magnitude = np.abs(np.asarray(tau, dtype=float))
+    at_limit = np.any(magnitude >= np.asarray(limits, dtype=float), axis=1)
+    return float(np.mean(at_limit)), np.max(magnitude, axis=0)
 
 
 def degrees_minutes(angle):

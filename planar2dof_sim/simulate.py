@@ -24,6 +24,23 @@ from . import closed_loop, params
 from .integrator import METHODS, NonFiniteStateError
 
 
+def command_delay(text):
+    """
+    Return ``--command-delay`` as an int; argparse reports the error otherwise.
+
+    :param text: the argument, a whole number of control periods >= 0
+    :raises argparse.ArgumentTypeError: if it is not an integer >= 0
+    """
+    try:
+        periods = int(text)
+    except ValueError:
+        periods = -1
+    if periods < 0:
+        raise argparse.ArgumentTypeError(
+            f'{text!r} is not an integer >= 0 [control periods]')
+    return periods
+
+
 def parse_arguments(argv):
     """Return the parsed command line."""
     parser = argparse.ArgumentParser(
@@ -35,13 +52,21 @@ def parse_arguments(argv):
                         help='integrator method (default: integrator.method, DOPRI5)')
     parser.add_argument('--duration', type=float, metavar='S',
                         help='simulated time [s] (default: run_duration)')
+    parser.add_argument('--command-delay', type=command_delay, default=0, metavar='N',
+                        help='the PID sees the joint state N control periods late (a pure '
+                             'measurement delay of N·control_period, as late commands in '
+                             'realtime mode; default 0)')
     parser.add_argument('--csv', metavar='PATH', help='write one row per control step here')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
     return parser.parse_args(argv)
 
 
-def summary(record, values, wall_time):
-    """Return the printed summary: Table 3, tracking errors, energy balance, timing."""
+def summary(record, values, wall_time, command_delay=0):
+    """
+    Return the printed summary: Table 3, tracking errors, efforts, energy balance, timing.
+
+    :param command_delay: the run's measurement delay [control periods]
+    """
     peak, rms = record.tracking_error()
     simulated = record.t[-1]
     lines = closed_loop.table3_lines('Table 3: initial and final joint angles',
@@ -51,6 +76,12 @@ def summary(record, values, wall_time):
     for j in range(len(peak)):
         lines.append(f'  joint{j + 1}: max {np.degrees(peak[j]):.4f}° '
                      f'({peak[j]:.3e} rad), RMS {np.degrees(rms[j]):.4f}°')
+    limits = values['pid.effort_limit']
+    share, peak_effort = closed_loop.saturation(record.tau, limits)
+    lines.append(f'efforts: at the effort limit (|tau| >= pid.effort_limit) on {share:.1%} of '
+                 'steps; peak |tau| ' + ', '.join(
+                     f'joint{j + 1} {p:.4g} N·m (limit {limit:g})'
+                     for j, (p, limit) in enumerate(zip(peak_effort, limits))))
     final_error = np.degrees(np.array(values['trajectory.final']) - record.q[-1])
     lines.append('final error: ' + ', '.join(f'joint{j + 1} {e:+.4f}°'
                                              for j, e in enumerate(final_error)))
@@ -60,7 +91,8 @@ def summary(record, values, wall_time):
                  f'dissipated = {record.dissipated_energy[-1]:.6f} J)')
     lines.append(f'integrator: {values["integrator.method"]} (rtol {values["integrator.rtol"]:g},'
                  f' atol {values["integrator.atol"]:g}), control period '
-                 f'{values["control_period"] * 1e3:g} ms')
+                 f'{values["control_period"] * 1e3:g} ms, command delay {command_delay} '
+                 f'periods ({command_delay * values["control_period"] * 1e3:g} ms)')
     lines.append(f'wall time: {wall_time:.2f} s for {simulated:.3f} s simulated, '
                  f'real-time factor {simulated / wall_time:.3f}')
     return lines
@@ -92,14 +124,14 @@ def main(argv=None):
 
     start = time.perf_counter()
     try:
-        record = closed_loop.run(values, progress)
+        record = closed_loop.run(values, progress, args.command_delay)
     except (NonFiniteStateError, ValueError) as error:
         print(f'\nsimulate: {error}', file=sys.stderr)
         return 1
     wall_time = time.perf_counter() - start
     if not args.quiet and sys.stderr.isatty():
         print(file=sys.stderr)
-    print('\n'.join(summary(record, values, wall_time)))
+    print('\n'.join(summary(record, values, wall_time, args.command_delay)))
     if args.csv:
         write_csv(args.csv, record)
         print(f'CSV: {args.csv} ({len(record.t)} rows)')

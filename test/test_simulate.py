@@ -102,3 +102,36 @@ def test_degrees_minutes():
     assert closed_loop.degrees_minutes(math.radians(150 + 7 / 60)) == '150°7′'
     assert closed_loop.degrees_minutes(math.radians(-(32 + 42 / 60))) == '-32°42′'
     assert closed_loop.degrees_minutes(0.0) == '0°0′'
+
+
+def test_saturation_counts_steps_at_the_limit():
+    """Prove the saturation share counts |tau| >= limit on any joint, against a hand count."""
+    tau = [[5.0, 0.0], [1.0, -2.0], [0.5, 1.9], [-4.9, 0.0]]
+    share, peak = closed_loop.saturation(tau, [5.0, 2.0])
+    assert share == 0.5  # rows 0 and 1
+    assert list(peak) == [5.0, 2.0]
+
+
+def test_summary_reports_the_delay_and_the_share_at_the_limit(tmp_path, capsys):
+    """Prove the printed delay and saturated share match the CSV of a run clipped on purpose."""
+    overrides = tmp_path / 'weak.yaml'
+    overrides.write_text('pid:\n  effort_limit: [1.0e-4, 1.0e-4]\n')
+    path = tmp_path / 'run.csv'
+    assert simulate.main(['--params', str(overrides), '--duration', '0.2', '--quiet',
+                          '--command-delay', '3', '--csv', str(path)]) == 0
+    out = capsys.readouterr().out
+    assert 'command delay 3 periods (3 ms)' in out
+    with open(path, newline='') as stream:
+        rows = list(csv.DictReader(stream))
+    at_limit = sum(max(abs(float(r['tau1'])), abs(float(r['tau2']))) >= 1e-4 for r in rows)
+    assert 0 < at_limit < len(rows)
+    assert f'on {at_limit / len(rows):.1%} of steps' in out
+
+
+@pytest.mark.parametrize('bad', ['-1', '1.5', 'ten'])
+def test_bad_command_delay_is_an_argparse_error(bad, capsys):
+    """Prove --command-delay takes only integers >= 0: exit 2 with argparse's message."""
+    with pytest.raises(SystemExit) as exit_info:
+        simulate.main(['--command-delay', bad, '--quiet'])
+    assert exit_info.value.code == 2
+    assert 'is not an integer >= 0' in capsys.readouterr().err
