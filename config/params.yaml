@@ -27,9 +27,9 @@
       elbow: positive
       setpoint_window: 100
     pid:
-      kp: [3.0, 0.6]
-      ki: [6.0, 1.2]
-      kd: [0.25, 0.05]
+      kp: [1.0, 0.4]
+      ki: [4.0, 4.0]
+      kd: [0.07, 0.013]
       derivative_filter_tau: [0.0, 0.0]
       effort_limit: [5.0, 2.0]
       anti_windup: clamp

@@ -199,9 +199,9 @@ SCHEMA = {spec.name: spec for spec in (
               'setpoints per /setpoint message: the planner sends the plan in windows of this '
               'many control steps, each one step before it begins (1: one message per step)',
               minimum=1, maximum=10000, integer=True),
-    _pid_spec('kp', [3.0, 0.6]),
-    _pid_spec('ki', [6.0, 1.2]),
-    _pid_spec('kd', [0.25, 0.05]),
+    _pid_spec('kp', [1.0, 0.4]),
+    _pid_spec('ki', [4.0, 4.0]),
+    _pid_spec('kd', [0.07, 0.013]),
     _pid_spec('derivative_filter_tau', [0.0, 0.0]),
     _pid_spec('effort_limit', [5.0, 2.0]),
     _pid_spec('anti_windup', 'clamp'),
