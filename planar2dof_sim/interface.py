@@ -110,6 +110,11 @@ RUN_PARAMETERS = Topic('/run_parameters', String, LATCHED_QOS, 'plant', 'once, l
                        'every parameter of the run as a ROS parameter file (YAML)')
 DIAGNOSTICS = Topic('/diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
                     'warnings and errors (rejected commands, timeouts, failures)')
+#: Not recorded (the recorder's own feedback): the plant waits for a recorder this far
+#: behind, see plant_node.
+RECORDER_PROGRESS = Topic('/recorder/progress', Clock, LATCHED_QOS, 'recorder',
+                          'every 20 ms of wall time while it records',
+                          'stamp of the newest /clock message written to the bag')
 
 
 def reaction_topic(joint_name):

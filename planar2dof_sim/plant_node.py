@@ -66,6 +66,12 @@ RESEND_PERIOD = 0.25
 WATCH_PERIOD = 0.05
 #: A paced plant below this share of its real-time factor target says so (WARN).
 BEHIND_SHARE = 0.9
+#: Steps a recorder may fall behind before the plant waits for it: half the history its
+#: reliable writers keep, so that none of them overwrites a message the recorder lacks.
+RECORDER_LAG = interface.STREAM_QOS.depth // 2
+#: Wall time a recorder that far behind may write nothing before the plant stops waiting
+#: for it (a dead one must not stall the run for good; a busy one catches up sooner) [s].
+RECORDER_TIMEOUT = 5.0
 
 
 class Plant(Node):
@@ -116,6 +122,13 @@ class Plant(Node):
             for topic in own_topics}
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
+        # The newest step the recorder wrote, and when it last moved (wall time [s]).
+        self.recorded_step, self._recorder_moved = 0, None
+        self.recorder_ignored = not self.values['wait_for_recorder']
+        if not self.recorder_ignored:
+            self.create_subscription(
+                interface.RECORDER_PROGRESS.type, interface.RECORDER_PROGRESS.name,
+                self._on_recorder_progress, interface.RECORDER_PROGRESS.qos)
         self._start_timer = self.create_timer(WATCH_PERIOD, self._try_start)
         self._step_started = time.monotonic()
         self._watch_timer = None
@@ -237,16 +250,39 @@ class Plant(Node):
         if not self.stepping:
             if self.started and len(self.gate.held) == len(self.joint_names):
                 self._start_stepping()
-        elif not self.free_running and self.gate.ready(self.step) and (
-                self.lockstep or self.clock.due(self.step, now)):
+        elif not self.free_running and self._may_step(now):
             self._advance(now)
 
     def _on_tick(self):
         """One wall-clock deadline of the realtime modes (timer at plant.real_time_factor)."""
         now = time.monotonic()
-        if not self.done and self.clock.due(self.step, now) and (
-                self.free_running or self.gate.ready(self.step)):
+        if not self.done and self._may_step(now):
             self._advance(now)
+
+    def _may_step(self, now):
+        """Return whether step k → k + 1 may be taken now (the rules of plant.mode)."""
+        return ((self.free_running or self.gate.ready(self.step))
+                and (self.recorder_ignored or self.step - self.recorded_step < RECORDER_LAG)
+                and (self.lockstep or self.clock.due(self.step, now)))
+
+    def _on_recorder_progress(self, msg):
+        self.recorded_step = interface.stamp_step(msg.clock, self.dt)
+        self._recorder_moved = time.monotonic()
+        if self.stepping and not self.done and self._may_step(self._recorder_moved):
+            self._advance(self._recorder_moved)
+
+    def _watch_recorder(self, now):
+        """Return whether the plant waits for the recorder; give up after RECORDER_TIMEOUT."""
+        if self.recorder_ignored or self.step - self.recorded_step < RECORDER_LAG:
+            return False
+        if now - max(self._recorder_moved or 0.0, self._step_started) > RECORDER_TIMEOUT:
+            self.recorder_ignored = True
+            message = (f'the recorder wrote nothing for {RECORDER_TIMEOUT:g} s while '
+                       f'{self.step - self.recorded_step} steps behind: no longer waiting for it')
+            self.get_logger().error(f'plant: {message}')
+            self._diagnose(DiagnosticStatus.ERROR, 'recorder', message)
+            return False
+        return True
 
     def _on_watch(self):
         """Re-send a step nobody answered, and watch the controllers of a waiting plant."""
@@ -269,9 +305,10 @@ class Plant(Node):
             dropped = [name for name in self.silent if name not in self.gate.live]
             self._watch(sorted(set(silent + dropped), key=self.joint_names.index),
                         f'applying the safe torque {SAFE_TORQUE:g} N·m')
-            if silent and self.gate.ready(self.step) and self.clock.due(self.step, now):
-                self._advance(now)
-        if now - self._step_started >= RESEND_PERIOD:
+        waiting_for_recorder = self._watch_recorder(now)
+        if self.stepping and self._may_step(now):  # a joint dropped, or the recorder ignored
+            self._advance(now)
+        elif now - self._step_started >= RESEND_PERIOD and not waiting_for_recorder:
             self._publish_state()
 
     def _advance(self, now):

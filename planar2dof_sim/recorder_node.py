@@ -20,7 +20,10 @@ subscribes to each with the table's type and QoS in raw mode and appends the CDR
 they arrive, time stamped with the wall-clock receive time [ns since the Unix epoch]. The
 bag stores the table's QoS as the offered profile, so a replay reaches the same subscribers.
 
-Once every subscription exists it logs ``recorder ready: <bag path>``; it publishes nothing.
+Once every subscription exists it logs ``recorder ready: <bag path>``. What it publishes is
+its progress (``/recorder/progress``: the stamp of the newest /clock message it wrote, every
+:data:`PROGRESS_PERIOD` of wall time), so that a plant can wait for a recorder that falls
+behind instead of overrunning the publishers' history.
 On SIGINT or SIGTERM it takes what its subscriptions still hold, finishes the bag and exits
 with status 0. Bad parameters are one error line and exit status 2, before any bag exists.
 
@@ -55,7 +58,6 @@ good and, once a history is full, drops the oldest.
 import functools
 import importlib.util
 import os
-import signal
 import sys
 import time
 
@@ -63,12 +65,12 @@ from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 
 from . import bag, interface
-from .node_main import bounded_spin, freeze_start_up_objects
+from .node_main import bounded_spin, freeze_start_up_objects, init
 from .params import ParameterError
 
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
@@ -126,6 +128,10 @@ def _refuse(name, value, right_type, constraint):
     return ParameterError(f'{name} = {value!r} is {problem}: must be {constraint}')
 
 
+#: Wall time between two /recorder/progress messages [s].
+PROGRESS_PERIOD = 0.02
+
+
 class Recorder(Node):
     """
     Record interface topics into one bag; see the module docstring.
@@ -158,6 +164,8 @@ class Recorder(Node):
         self._bag = None
         self._closed = False
         self._recorded = {}  # name: (topic, subscription), in parameter order
+        self._newest_clock = None  # CDR bytes of the newest /clock message written
+        self._progress_sent = None
         try:
             self._start()
         except Exception as error:
@@ -255,8 +263,13 @@ class Recorder(Node):
                 self._subscription_qos(topic.qos), raw=True)
             self._recorded[topic.name] = (topic, subscription)
         # Wall time, also when the node runs on sim time: the bound is on what a crash loses.
-        self.create_timer(flush_interval, self._bag.flush,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(flush_interval, self._bag.flush, clock=steady)
+        if interface.CLOCK.name in self._recorded:
+            self._progress = self.create_publisher(interface.RECORDER_PROGRESS.type,
+                                                   interface.RECORDER_PROGRESS.name,
+                                                   interface.RECORDER_PROGRESS.qos)
+            self.create_timer(PROGRESS_PERIOD, self._publish_progress, clock=steady)
 
     def _subscription_qos(self, offered):
         """Return the table's QoS with the recorder's own history depth (matching ignores it)."""
@@ -287,6 +300,15 @@ class Recorder(Node):
     def _write(self, topic, cdr_bytes):
         now_ns = time.time_ns()
         self._bag.write(topic, cdr_bytes, now_ns, now_ns)
+        if topic == interface.CLOCK.name:
+            self._newest_clock = cdr_bytes
+
+    def _publish_progress(self):
+        """Publish the stamp of the newest /clock written, when it changed."""
+        if self._newest_clock is None or self._newest_clock is self._progress_sent:
+            return
+        self._progress.publish(deserialize_message(self._newest_clock, interface.CLOCK.type))
+        self._progress_sent = self._newest_clock
 
     def counts(self):
         """Return {topic: messages written so far}, topics in parameter order."""
@@ -350,46 +372,38 @@ class Recorder(Node):
 
 def main(args=None):
     """
-    Run the recorder until SIGINT, SIGTERM or a write error; return the exit status.
+    Run the recorder until a signal, a write error or the launcher's exit; return the status.
 
-    :returns: 0 after a signal (bag finished), 2 for invalid parameters, 3 after a write error
-        (bag incomplete).
+    A signal or the launcher's exit ends the spin between callbacks (:func:`node_main.init`),
+    never in the middle of a bag write, and the bag is finished with the context still valid.
+
+    :returns: 0 after a stop request (bag finished), 2 for invalid parameters (or an invalid
+        launcher variable), 3 after a write error (bag incomplete).
     """
-    # Python's SIGINT handler would raise KeyboardInterrupt wherever the main thread is,
-    # possibly in the middle of a bag write. Without it SIGINT takes SIGTERM's path: rclpy's
-    # handler shuts the context down and spin() ends between callbacks.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-    rclpy.init(args=args)
     node = None
     status = 0
     try:
+        init(args)
         node = Recorder()
         freeze_start_up_objects()
         bounded_spin(node)
     except ParameterError:
         status = EXIT_BAD_PARAMETER  # already logged by Recorder
+    except ValueError as error:  # from init: the launcher variable
+        print(f'recorder: {error}', file=sys.stderr)
+        status = EXIT_BAD_PARAMETER
     except bag.BagWriteError:
         pass  # from a callback; the node keeps it and it is logged below
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # The executor checks the context, then builds a wait set on it; a signal between
-        # the two makes that an RCLError ('the given context is not valid') rather than
-        # ExternalShutdownException (ros2/ros2cli#854). Still a shutdown; anything else is not.
-        if node is None or node.context.ok():
-            raise
     finally:
         if node is not None:
             summary = node.close()
-            node.destroy_node()
-            # Logged once the node and its /rosout publisher are gone: after a signal the
-            # context is shut down, and a /rosout publish would fail with an extra rcl error.
             if node.write_error is not None:
                 status = EXIT_WRITE_ERROR
                 node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
                                         f'{node.bag_path} rebuilds the bag from what was '
                                         'written')
             node.get_logger().info(summary)
+            node.destroy_node()
         rclpy.try_shutdown()
     return status
 

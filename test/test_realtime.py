@@ -89,6 +89,29 @@ def test_paced_realtime_tracks_as_lockstep_and_loses_nothing(tmp_path, hog, reli
                 f'real-time factor {factor:.2f}', '0')
 
 
+def test_a_stalled_recorder_is_waited_for_and_loses_nothing(tmp_path, reliability):
+    """Prove the plant waits for a recorder stopped mid-run, and the bag is complete."""
+    stalled = 1.5  # [s] of wall time, far more than the writers' history lasts at 1 kHz
+
+    def stall_recorder(processes, _common, _env, logs):
+        wait_for_line(logs, 'plant', 'plant: t = 1.000 s', processes['plant'])
+        os.kill(processes['recorder'].pid, signal.SIGSTOP)
+        time.sleep(stalled)
+        os.kill(processes['recorder'].pid, signal.SIGCONT)
+
+    bag, codes, logs = run_node_set(tmp_path, 14, ['-p', 'plant.mode:=realtime', '-p',
+                                                   'run_duration:=4.0'], stall_recorder)
+    plant_log = (logs / 'plant.log').read_text()
+    assert all(code == 0 for code in codes.values()), (codes, plant_log[-2000:])
+    assert 'no longer waiting for it' not in plant_log
+    pairs = published_and_recorded(bag, logs)
+    assert all(published == recorded for published, recorded in pairs.values()), pairs
+    assert sorted(joint_states(bag)) == list(range(4001))
+    reliability('recorder stopped mid-run (realtime)', f'SIGSTOP for {stalled:g} s, then SIGCONT',
+                'the plant waited for it (at most 500 steps ahead); run completed, exit 0',
+                '0 (bag complete)')
+
+
 class JointStateCounter:
     """A subscriber in the test process counting /joint_states (its own context)."""
 
