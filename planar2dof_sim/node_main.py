@@ -13,27 +13,63 @@
 # limitations under the License.
 
 """
-The ``main()`` of the plant, trajectory and pid nodes, written once.
+The ``main()`` of the plant, trajectory and pid nodes, written once (the recorder uses its parts).
 
-The pattern of ros2/examples ``rclpy/topics``: init, build the node, spin, and leave
-quietly on SIGINT/SIGTERM (KeyboardInterrupt or ExternalShutdownException).
+The pattern of ros2/examples ``rclpy/topics`` (init, build the node, spin, leave quietly on
+SIGINT/SIGTERM), except for how a signal ends the spin: it only requests a stop
+(:data:`STOP`), the spin ends between two callbacks, and the context is shut down after the
+node was destroyed. rclpy's own handlers (Jazzy) shut the context down from their thread
+whatever the main thread is doing: a callback running then fails at its next publish
+("publisher's context is invalid"), which the EventsExecutor logs as FATAL with a traceback.
+
+A node started by ``launch.sh`` also stops, the same way, once the launcher is gone (even
+SIGKILLed): the launcher's PID is in :data:`LAUNCHER_PID_VARIABLE`.
 """
 
 import faulthandler
 import gc
+import os
+import select
 import signal
 import sys
+import threading
 import time
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
 
 
 #: Longest single wait of the executor [s] (see :func:`bounded_spin`).
 SPIN_WAKE_PERIOD = 0.1
 #: Longest a node may take from the end of its spin to its exit [s] (see :func:`run`).
 EXIT_DEADLINE = 5.0
+#: Environment variable with the PID of the process that started the node (launch.sh sets it).
+LAUNCHER_PID_VARIABLE = 'PLANAR2DOF_SIM_LAUNCHER_PID'
+#: Signals that request a stop (see :func:`init`).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopRequest:
+    """
+    The process-wide request to end the spin, with its reason.
+
+    Set by a signal handler (on the main thread) or by the launcher watch (its own thread),
+    read by :func:`bounded_spin` between callbacks. A plain attribute, no lock: a signal
+    handler waiting for a lock its own thread holds would never return.
+    """
+
+    def __init__(self):
+        self.reason = None
+
+    def request(self, reason):
+        """Request the stop, unless one is requested already (the first reason stays)."""
+        if self.reason is None:
+            self.reason = reason
+
+
+#: This process's stop request.
+STOP = StopRequest()
 
 
 class Throttle:
@@ -69,12 +105,11 @@ def make_executor():
 
 def bounded_spin(node, until=None):
     """
-    Spin like rclpy.spin, but never wait longer than SPIN_WAKE_PERIOD at a time.
+    Spin like rclpy.spin until a stop is requested, never waiting longer than SPIN_WAKE_PERIOD.
 
-    On a signal, rclpy's (Jazzy) signal thread first wakes the executors and then shuts the
-    contexts down. An executor woken in between finds the context still valid and starts a
-    new, unbounded wait that nothing ends: the process hangs (seen by the recorder's tests
-    under CPU load, a few signals in a hundred). A bounded wait sees the shut-down context.
+    A stop request (:data:`STOP`) wakes nothing: the bounded wait is what lets the loop see it,
+    within SPIN_WAKE_PERIOD [s] of wall time after the callback running then has returned.
+    The node logs the reason, e.g. ``SIGINT received; stopping``.
 
     :param node: the node to spin
     :param until: optional callable; spinning also ends once it returns True
@@ -82,10 +117,76 @@ def bounded_spin(node, until=None):
     executor = make_executor()
     executor.add_node(node)
     try:
-        while executor.context.ok() and not (until is not None and until()):
+        while (STOP.reason is None and executor.context.ok()
+               and not (until is not None and until())):
             executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD)
     finally:
         executor.remove_node(node)
+    if STOP.reason is not None:
+        node.get_logger().info(f'{STOP.reason}; stopping')
+
+
+def _request_stop(signum, _frame):
+    STOP.request(f'{signal.Signals(signum).name} received')
+    # A second signal takes the default action: a node stuck in a callback, which never
+    # returns to the spin loop, can still be ended without SIGKILL.
+    for other in STOP_SIGNALS:
+        signal.signal(other, signal.SIG_DFL)
+
+
+def _wait_for_exit(pidfd, reason):
+    poller = select.poll()
+    poller.register(pidfd, select.POLLIN)  # a pidfd is readable once its process has exited
+    poller.poll()
+    os.close(pidfd)
+    STOP.request(reason)
+
+
+def watch_launcher(environ=os.environ):
+    """
+    Request a stop once the process named by LAUNCHER_PID_VARIABLE has exited.
+
+    A pidfd refers to that very process, so a reused PID cannot pass for it, and a daemon
+    thread blocks on it: no polling. The launcher is not the parent with ``ros2 run`` (its
+    wrapper is), hence no PR_SET_PDEATHSIG. Without the variable nothing is watched.
+
+    :param environ: the environment to read the variable from
+    :return: the watching thread, or None (no variable, or the launcher is gone already:
+        then the stop is requested at once)
+    :raises ValueError: the variable is not a process id
+    """
+    value = environ.get(LAUNCHER_PID_VARIABLE)
+    if value is None:
+        return None
+    if not value.isdigit() or int(value) < 1:
+        raise ValueError(f'{LAUNCHER_PID_VARIABLE} = {value!r} is not a process id')
+    reason = f'launcher {value} is gone'
+    try:
+        pidfd = os.pidfd_open(int(value))
+    except ProcessLookupError:
+        STOP.request(reason)
+        return None
+    thread = threading.Thread(target=_wait_for_exit, args=(pidfd, reason),
+                              name='launcher watch', daemon=True)
+    thread.start()
+    return thread
+
+
+def init(args=None):
+    """
+    Initialise rclpy for one node process; SIGINT, SIGTERM and the launcher's exit stop it.
+
+    rclpy installs no signal handlers: a stop signal sets :data:`STOP` instead of shutting the
+    context down under a running callback (see the module docstring). They are installed
+    after rclpy.init, so a signal while rcl initialises still ends the process at once.
+
+    :param args: command-line arguments for rclpy.init
+    :raises ValueError: LAUNCHER_PID_VARIABLE is set but not a process id
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, _request_stop)
+    watch_launcher()
 
 
 def freeze_start_up_objects():
@@ -103,7 +204,7 @@ def freeze_start_up_objects():
 
 def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLINE):
     """
-    Run a node until ``spin`` returns or a signal arrives; return the exit status.
+    Run a node until ``spin`` returns (after a stop request: see :func:`init`); return the status.
 
     Once the spin has ended, the node has ``exit_deadline`` to tear down and exit: a node
     still alive then (a shutdown hang: one was seen twice in the tests) prints every
@@ -114,35 +215,27 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
     :param spin: callable(node) -> exit status or None
     :param args: command-line arguments for rclpy.init
     :param exit_deadline: wall time from the end of the spin to the exit [s]
-    :return: 0, the status ``spin`` returned, or 2 when the parameters were refused
+    :return: 0, the status ``spin`` returned, or 2 when the parameters (or the launcher
+        variable) were refused
     """
     # `kill -USR1` prints every thread's Python stack to stderr: what a hung node is doing.
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    rclpy.init(args=args)
     node = None
     status = 0
     try:
+        init(args)
         node = make_node()
         freeze_start_up_objects()
         status = spin(node) or 0
     except ValueError as error:  # ParameterError, TrajectoryError: one line naming the field
         print(f'{name}: {error}', file=sys.stderr)
         status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A signal between the executor's context check and its wait-set construction
-        # raises RCLError ('the given context is not valid', ros2/ros2cli#854) instead of
-        # ExternalShutdownException: still a shutdown. Anything else is a real error.
-        if node is None or node.context.ok():
-            raise
     finally:
         faulthandler.dump_traceback_later(exit_deadline, exit=True)
         if node is not None:
             farewell = node.farewell()
             node.destroy_node()
             if farewell:
-                # The context may be gone after a signal: print rather than log.
                 print(farewell, file=sys.stderr)
         rclpy.try_shutdown()
     return status
