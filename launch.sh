@@ -145,9 +145,15 @@ if [ $record = 1 ]; then
   $(exe run_summary) "$bag" --params "$params_file" || status=1
   echo "bag: $bag (bags/latest)"
   if [ $report = 1 ]; then
-    $(exe report) "$bag" > "$logs/report.log" 2>&1 || { cat "$logs/report.log" >&2; status=1; }
-    grep -h '^report:' "$logs/report.log" >&2 || true
-    echo "report: $bag/report.md (figures beside it)"
+    if $(exe report) "$bag" > "$logs/report.log" 2>&1; then
+      grep -h '^report:' "$logs/report.log" >&2 || true
+      echo "report: $bag/report.md (figures beside it)"
+    else
+      # Its last line says why: the report's error line, or a crash's exception.
+      why=$(tail -n 1 "$logs/report.log")
+      echo "launch.sh: no report written for $bag: ${why:-the report printed nothing} (see $logs/report.log)" >&2
+      status=1
+    fi
   fi
 fi
 exit "$status"

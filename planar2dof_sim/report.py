@@ -15,9 +15,11 @@
 """
 ``report``: the paper's Figs. 4–12, diagnostic plots, an arm animation and report.md of a run.
 
-Reads a bag of the node set (rosbag2 layout, MCAP storage), decodes only the topics the
-figures use, and writes the PNGs (800 × 500 px), ``arm.gif`` and ``report.md`` into one
-folder. A topic the bag lacks skips the figures that need it, with one line on stderr.
+Reads a bag of the node set (rosbag2 layout, MCAP storage) once, through
+:mod:`planar2dof_sim.bag_reader`, and writes the PNGs (800 × 500 px), ``arm.gif`` and
+``report.md`` into one folder. A topic the bag lacks skips the figures that need it, with one
+line on stderr; messages the reader skipped (another shape than the node set's, repeated
+stamps) are listed in report.md and on stderr, and the rest makes the figures and tables.
 
 :usage: ``report [BAG_DIR] [--out DIR]`` (BAG_DIR: ``bags/latest``; DIR: BAG_DIR itself)
 """
@@ -27,9 +29,7 @@ from dataclasses import dataclass
 import functools
 import math
 import os
-import re
 import sys
-import tempfile
 import time
 
 from matplotlib import colormaps
@@ -39,14 +39,13 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from mcap.exceptions import McapError
 import numpy as np
-from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
 
 from . import interface, params
-from .bag import read_bag
+from .bag_reader import read_run, skipped_lines as skipped_message_lines
 from .closed_loop import build_trajectory, degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
 from .pid import GAIN_FIELDS
-from .run_summary import load_run
+from .run_summary import run_arrays
 from .trajectory import planar_forward_kinematics
 
 #: Size of every PNG figure [in]; at :data:`DPI` it is 800 × 500 px.
@@ -67,157 +66,6 @@ COLOURS = ('tab:blue', 'tab:orange', 'tab:green')
 #: Line widths of the links in the arm drawings [pt].
 LINK_WIDTHS = (8.0, 5.0)
 
-_NS = 1_000_000_000
-_REACTION_TOPIC = re.compile(r'^/joint\d+/reaction$')
-
-
-@dataclass(frozen=True)
-class Stream:
-    """
-    Per-step samples of one topic, re-sent duplicates dropped.
-
-    :ivar t: sim-time stamps, sorted and unique [s]
-    :ivar rows: one row of values per stamp (units of the topic, see interface.py)
-    """
-
-    t: np.ndarray
-    rows: np.ndarray
-
-
-@dataclass(frozen=True)
-class Decoder:
-    """
-    How to turn one topic's messages into rows.
-
-    :ivar type: message class to deserialize into
-    :ivar row: function(message) -> list of floats
-    :ivar stamped: whether the message has a header stamp (Float64MultiArray has none)
-    """
-
-    type: type  # noqa: A003 (the ROS word for it)
-    row: object
-    stamped: bool = True
-
-
-def _pose_row(msg):
-    """Return x, y, z [m] and quaternion x, y, z, w of every pose, concatenated."""
-    return [value for pose in msg.poses for value in (
-        pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
-        pose.orientation.y, pose.orientation.z, pose.orientation.w)]
-
-
-def _point_row(msg):
-    """Return the point x, y, z [m]."""
-    return [msg.point.x, msg.point.y, msg.point.z]
-
-
-def _wrench_row(msg):
-    """Return force x, y, z [N] and torque x, y, z [N·m]."""
-    force, torque = msg.wrench.force, msg.wrench.torque
-    return [force.x, force.y, force.z, torque.x, torque.y, torque.z]
-
-
-#: The per-step topics this module decodes itself (run_summary.load_run reads the angles).
-DECODERS = {
-    interface.JOINT_STATES.name: Decoder(interface.JOINT_STATES.type,
-                                         lambda msg: list(msg.effort)),
-    interface.LINK_POSES.name: Decoder(interface.LINK_POSES.type, _pose_row),
-    interface.LINK_MOMENTA.name: Decoder(interface.LINK_MOMENTA.type,
-                                         lambda msg: list(msg.data), stamped=False),
-    interface.END_EFFECTOR.name: Decoder(interface.END_EFFECTOR.type, _point_row),
-    interface.ENERGY.name: Decoder(interface.ENERGY.type, lambda msg: list(msg.data),
-                                   stamped=False),
-}
-_REACTION_DECODER = Decoder(interface.reaction_topic('joint1').type, _wrench_row)
-_PARAMETERS_DECODER = Decoder(interface.RUN_PARAMETERS.type, lambda msg: msg.data, False)
-
-
-def _decoder(topic):
-    """Return the Decoder of a topic, or None for a topic the report does not read."""
-    if topic == interface.RUN_PARAMETERS.name:
-        return _PARAMETERS_DECODER
-    if _REACTION_TOPIC.match(topic):
-        return _REACTION_DECODER
-    return DECODERS.get(topic)
-
-
-def _stream(samples, reference):
-    """
-    Return the Stream of one topic's (stamp [ns] or None, row) samples in receive order.
-
-    Unstamped messages take the stamp of the /joint_states message of the same publication
-    (the plant publishes every per-step topic once per state it sends, re-sends included),
-    so they need as many messages as /joint_states; None when the counts differ.
-    """
-    stamps = [stamp for stamp, _ in samples]
-    if stamps[0] is None:
-        if len(stamps) != len(reference):
-            return None
-        stamps = reference
-    by_stamp = dict(zip(stamps, (row for _, row in samples)))
-    keys = sorted(by_stamp)
-    return Stream(np.array(keys) * 1e-9, np.array([by_stamp[k] for k in keys], dtype=float))
-
-
-def read_streams(path):
-    """
-    Decode the topics the figures use beyond run_summary.load_run, in one pass.
-
-    Only messages of those topics are deserialized.
-
-    :param path: bag directory
-    :return: ({topic: Stream}, {topic: why it cannot be used}, /run_parameters text or None,
-        set of every topic with messages)
-    """
-    samples, seen, parameters, decoders = {}, set(), None, {}
-    for topic, _type, _log_time, data in read_bag(path):
-        if topic not in decoders:
-            decoders[topic] = _decoder(topic)
-            seen.add(topic)
-        decoder = decoders[topic]
-        if decoder is None:
-            continue
-        msg = deserialize_message(data, decoder.type)
-        if decoder is _PARAMETERS_DECODER:
-            parameters = msg.data
-            continue
-        stamp = msg.header.stamp.sec * _NS + msg.header.stamp.nanosec if decoder.stamped else None
-        samples.setdefault(topic, []).append((stamp, decoder.row(msg)))
-    reference = [stamp for stamp, _ in samples.get(interface.JOINT_STATES.name, [])]
-    streams, unusable = {}, {}
-    for topic, rows in samples.items():
-        stream = _stream(rows, reference)
-        if stream is None:
-            unusable[topic] = (f'has {len(rows)} messages but {interface.JOINT_STATES.name} '
-                               f'{len(reference)}, so they cannot be matched to steps')
-        else:
-            streams[topic] = stream
-    return streams, unusable, parameters, seen
-
-
-def run_parameters(text):
-    """
-    Return (validated flat parameters, note or None) of a run.
-
-    :param text: the /run_parameters YAML (a ROS parameter file), or None when the bag has
-        none: then the defaults of params.load() are used and the note says so
-    """
-    if text is None:
-        return params.load(), ('the bag has no /run_parameters (an older recording): the '
-                               'defaults of params.load() are used and may differ from the run')
-    with tempfile.TemporaryDirectory() as folder:
-        path = os.path.join(folder, 'run_parameters.yaml')
-        with open(path, 'w', encoding='utf-8') as stream:
-            stream.write(text)
-        flat = params.read_yaml(path)
-    unknown = sorted(set(flat) - set(params.SCHEMA))
-    try:
-        values = params.load(overrides={k: v for k, v in flat.items() if k in params.SCHEMA})
-    except params.ParameterError as error:
-        return params.load(), f'/run_parameters was rejected ({error}): defaults are used'
-    note = f'parameters unknown to this version ignored: {", ".join(unknown)}' if unknown else None
-    return values, note
-
 
 @dataclass
 class RunData:
@@ -227,11 +75,12 @@ class RunData:
     :ivar path: bag directory
     :ivar values: validated flat run parameters
     :ivar parameter_note: why the parameters may not be the run's own (None: they are)
-    :ivar run: :func:`planar2dof_sim.run_summary.load_run` result (None without
+    :ivar run: :func:`planar2dof_sim.run_summary.run_arrays` result (None without usable
         /joint_states): angles [rad], times [s]
-    :ivar streams: {topic: Stream} of the other per-step topics
+    :ivar streams: {topic: :class:`planar2dof_sim.bag_reader.Stream`} of the per-step topics
     :ivar unusable: {topic: reason} of topics present but not usable
     :ivar seen: every topic with messages in the bag
+    :ivar skipped: {(topic, reason): count} of the messages the bag reader left out
     """
 
     path: str
@@ -241,6 +90,7 @@ class RunData:
     streams: dict
     unusable: dict
     seen: set
+    skipped: dict
 
     def available(self, topic):
         """Return whether the data of ``topic`` is there to plot."""
@@ -280,17 +130,19 @@ def is_bag(path):
 
 def load_data(path):
     """
-    Read a bag into a :class:`RunData`: two passes, load_run's and :func:`read_streams`.
+    Read a bag into a :class:`RunData`, in one pass (:func:`planar2dof_sim.bag_reader.read_run`).
 
     :raises OSError, ValueError, KeyError, McapError: the bag cannot be read
     """
+    bag = read_run(path)
+    if len(bag.values['link.mass']) != len(bag.joints):
+        raise ValueError(f'{bag.parameter_note}; the figures need the parameters of the run')
     try:
-        run = load_run(path)
+        run = run_arrays(bag)
     except LookupError:
         run = None
-    streams, unusable, text, seen = read_streams(path)
-    values, note = run_parameters(text)
-    return RunData(os.path.abspath(path), values, note, run, streams, unusable, seen)
+    return RunData(bag.path, bag.values, bag.parameter_note, run, bag.streams, bag.unusable,
+                   bag.seen, bag.skipped)
 
 
 # --- geometry ---------------------------------------------------------------------------
@@ -598,11 +450,12 @@ def tracking_error(fig, data):
 def torques(fig, data):
     """Draw the torque applied at each joint vs time [N·m] (/joint_states effort)."""
     stream = data.streams[interface.JOINT_STATES.name]
-    axes = fig.subplots(stream.rows.shape[1], 1, sharex=True)
+    effort = stream.rows[:, 2]
+    axes = fig.subplots(effort.shape[1], 1, sharex=True)
     for j, ax in enumerate(axes):
-        ax.plot(stream.t, stream.rows[:, j], color=COLOURS[j], label=f'τ{j + 1} applied')
+        ax.plot(stream.t, effort[:, j], color=COLOURS[j], label=f'τ{j + 1} applied')
         limit = params.pid_gains(data.values, j).effort_limit
-        if np.max(np.abs(stream.rows[:, j])) > 0.5 * limit:
+        if np.max(np.abs(effort[:, j])) > 0.5 * limit:
             for sign in (1.0, -1.0):
                 ax.axhline(sign * limit, color='gray', ls=':',
                            label=f'effort limit ±{limit:g} N·m' if sign > 0 else None)
@@ -884,6 +737,17 @@ def skipped_lines(skipped, data):
             for topic, items in skipped.items()]
 
 
+def skipped_messages_section(data):
+    """Return the table of report.md of the messages left out: topic, reason, count."""
+    return ['## Messages skipped', '',
+            'Messages in the bag without the shape the node set gives them (another '
+            'publisher, e.g. `ros2 topic pub`) and repeats of a stamp (a step the plant '
+            're-sent, and the answers to it) are left out of the tables and figures above.',
+            '', '| topic | reason | messages |', '|---|---|---|'] + [
+        f'| {topic} | {reason} | {count} |'
+        for (topic, reason), count in data.skipped.items()] + ['']
+
+
 def report_markdown(data, written, skipped, seconds):
     """Return the text of report.md."""
     lines = [f'# Run report: {os.path.basename(data.path)}', '',
@@ -899,6 +763,8 @@ def report_markdown(data, written, skipped, seconds):
     for section in sections:
         lines += section(data) + ['']
     lines += figures_section(written)
+    if data.skipped:
+        lines += skipped_messages_section(data)
     if skipped:
         lines += ['## Skipped', ''] + [f'- {line}' for line in skipped_lines(skipped, data)]
         lines.append('')
@@ -929,6 +795,8 @@ def main(argv=None):
     written, skipped = write_outputs(data, folder)
     for line in skipped_lines(skipped, data):
         print(f'report: {line}', file=sys.stderr)
+    for line in skipped_message_lines(data):
+        print(f'report: skipped {line}', file=sys.stderr)
     path = os.path.join(folder, 'report.md')
     with open(path, 'w', encoding='utf-8') as stream:
         stream.write(report_markdown(data, written, skipped, time.monotonic() - started))

@@ -15,47 +15,46 @@
 """
 ``run_summary``: Table 3, tracking errors and timing of a recorded run, from its bag.
 
-:usage: ``run_summary BAG_DIR``
+:usage: ``run_summary BAG_DIR [--params FILE]``
+
+Prints, after the summary, the messages the bag reader skipped, per topic and reason
+(:mod:`planar2dof_sim.bag_reader`).
 """
 
 import argparse
 import math
 import sys
 
+from mcap.exceptions import McapError
 import numpy as np
-from rclpy.serialization import deserialize_message
 
 from . import interface, params
-from .bag import read_bag
+from .bag_reader import read_run, skipped_lines
 from .closed_loop import table3_lines, tracking_errors
 
 
-def load_run(path):
+def run_arrays(bag):
     """
-    Return per-step arrays of a run read from a bag (duplicate re-sends dropped).
+    Return the per-step arrays of a run from a :func:`planar2dof_sim.bag_reader.read_run` result.
 
-    :param path: bag directory
-    :return: dict with ``t`` [s], ``q`` [rad], ``q_des`` [rad] (rows matched by stamp),
-        ``wall`` (first and last receive time of /joint_states [s])
+    :param bag: the RunBag (one message per step, skipped messages left out)
+    :return: dict with ``t`` [s], ``q`` [rad], ``q_des`` [rad] (rows matched by stamp, with
+        ``t_matched`` [s] and ``q_matched`` [rad]), ``wall`` (first and last receive time of
+        /joint_states [s])
+    :raises LookupError: the bag has no usable /joint_states message
     """
-    states, setpoints, wall = {}, {}, []  # keyed by sim time [ns]
-    for topic, _type, log_time, data in read_bag(path):
-        if topic == interface.JOINT_STATES.name:
-            msg = deserialize_message(data, interface.JOINT_STATES.type)
-            states[interface.stamp_nanoseconds(msg.header.stamp)] = list(msg.position)
-            wall.append(log_time * 1e-9)
-        elif topic == interface.SETPOINT.name:
-            msg = deserialize_message(data, interface.SETPOINT.type)
-            for t, point in zip(interface.point_nanoseconds(msg), msg.points):
-                setpoints[t] = list(point.positions)
-    if not states:
-        raise LookupError(f'the bag {path} has no {interface.JOINT_STATES.name} messages')
-    times, common = sorted(states), sorted(set(states) & set(setpoints))
-    return {'t': 1e-9 * np.array(times), 'q': np.array([states[t] for t in times]),
-            't_matched': 1e-9 * np.array(common),
-            'q_matched': np.array([states[t] for t in common]),
-            'q_des': np.array([setpoints[t] for t in common]),
-            'wall': (min(wall), max(wall))}
+    states = bag.streams.get(interface.JOINT_STATES.name)
+    if states is None:
+        raise LookupError(f'the bag {bag.path} has no usable {interface.JOINT_STATES.name} '
+                          'messages')
+    setpoints = bag.streams.get(interface.SETPOINT.name)
+    common = np.intersect1d(states.stamps, setpoints.stamps if setpoints else [])
+    in_states = np.searchsorted(states.stamps, common)
+    return {'t': states.t, 'q': states.rows[:, 0],
+            't_matched': common * 1e-9, 'q_matched': states.rows[in_states, 0],
+            'q_des': setpoints.rows[np.searchsorted(setpoints.stamps, common), 0]
+            if setpoints else np.empty((0, len(bag.joints))),
+            'wall': bag.wall}
 
 
 def summary_lines(run, start, final):
@@ -79,15 +78,23 @@ def main(argv=None):
     """Print the summary of a bag; exit 1 when it cannot be read."""
     parser = argparse.ArgumentParser(prog='run_summary', description=__doc__.split('\n')[1])
     parser.add_argument('bag', help='bag directory (rosbag2 layout)')
-    parser.add_argument('--params', help='parameter file of the run (for the set angles)')
+    parser.add_argument('--params', help='parameter file of the run, for the set angles '
+                        "(default: the bag's own /run_parameters)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        values = params.load(args.params)
-        run = load_run(args.bag)
-    except (OSError, LookupError, ValueError) as error:
+        bag = read_run(args.bag)
+        values = params.load(args.params) if args.params else bag.values
+        if len(values['link.mass']) != len(bag.joints):
+            raise ValueError(f"the bag's joints are {', '.join(bag.joints)}, but the "
+                             f'parameters have {len(values["link.mass"])} links: pass the '
+                             "run's parameter file with --params")
+        run = run_arrays(bag)
+    except (OSError, LookupError, KeyError, ValueError, McapError) as error:
         print(f'run_summary: {error}', file=sys.stderr)
         return 1
     print('\n'.join(summary_lines(run, values['trajectory.start'], values['trajectory.final'])))
+    for line in skipped_lines(bag):
+        print(f'skipped {line}')
     return 0
 
 

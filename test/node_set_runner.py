@@ -135,9 +135,9 @@ def joint_states(bag):
     """
     run = read_run(bag)
     states = run.streams[interface.JOINT_STATES.name]
-    return {interface.time_step(int(stamp), run.values['control_period']): tuple(
-        tuple(values) for values in row.tolist()) for stamp, row in zip(states.stamps,
-                                                                          states.rows)}
+    dt = run.values['control_period']
+    return {interface.time_step(int(stamp), dt): tuple(tuple(values) for values in row.tolist())
+            for stamp, row in zip(states.stamps, states.rows)}
 
 
 #: Topics the plant publishes once per control step (every one recorded in a test run).
