@@ -132,7 +132,7 @@ import time
 
 import rclpy
 from planar2dof_sim.node_main import make_executor
-from planar2dof_sim.plant_node import PeriodStatistics
+from planar2dof_sim.pacing import PeriodStatistics
 period, count = float(sys.argv[1]), int(sys.argv[2])
 rclpy.init()
 node = rclpy.create_node('timer_reference')
@@ -161,7 +161,7 @@ import os
 import sys
 import time
 
-from planar2dof_sim.plant_node import PeriodStatistics
+from planar2dof_sim.pacing import PeriodStatistics
 period, count, priority = float(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 try:
     os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))

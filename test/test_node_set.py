@@ -140,10 +140,11 @@ def test_pid_gains_change_at_run_time_and_bad_ones_are_refused(reliability):
             reply = call(getter, GetParameters.Request(names=['pid.kp']))
             return list(reply.values[0].double_array_value)
 
-        refused = set_kp([-1.0, 0.6])
+        defaults = params.SCHEMA['pid.kp'].default
+        refused = set_kp([-1.0, defaults[1]])
         assert not refused.successful and 'pid.kp[0] = -1.0 is out of range' in refused.reason
-        assert kp() == [3.0, 0.6]
-        assert set_kp([2.0, 0.6]).successful and kp() == [2.0, 0.6]
+        assert kp() == defaults
+        assert set_kp([2.0, defaults[1]]).successful and kp() == [2.0, defaults[1]]
         reliability('bad parameter set while running', 'pid.kp = [-1.0, 0.6] on /pid_joint1',
                     f'refused: "{refused.reason}"; old gains kept', '0')
         node.destroy_node()
