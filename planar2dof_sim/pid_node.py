@@ -126,8 +126,10 @@ class JointPid(Node):
             if setpoint is None:
                 self.bad_setpoints += 1
                 self._report_bad_setpoint()
-                if self.last_setpoint is None:
-                    continue  # nothing valid to hold yet: this step waits for a good one
+                if self.last_setpoint is None or step in self.setpoints:
+                    # Nothing valid to hold yet, or a valid setpoint of that step already
+                    # came: a bad message never replaces a good one.
+                    continue
                 setpoint = self.last_setpoint
             self.last_setpoint = setpoint
             self.setpoints[step] = setpoint

@@ -64,3 +64,26 @@ def test_a_message_without_points_or_without_the_joint_is_one_unusable_step():
     assert window_setpoints(window([]), 'joint1', DT) == [(1500, None)]
     other = window([(0, [0.1], [0.0])], names=('joint7',))
     assert window_setpoints(other, 'joint1', DT) == [(1500, None)]
+
+
+def test_a_bad_setpoint_never_replaces_a_good_one_of_the_same_step():
+    """Prove a PID keeps the valid setpoints it holds when a bad window for them follows."""
+    import os
+    import rclpy
+    from planar2dof_sim.pid_node import JointPid
+    os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID='17')
+    rclpy.init()
+    try:
+        pid = JointPid()
+        good = window([(i * 1_000_000, [0.1 * i, 0.0], [0.0, 0.0]) for i in range(3)])
+        pid._on_setpoint(good)
+        foreign = window([(i * 1_000_000, [math.inf, 0.0], [0.0, 0.0]) for i in range(3)])
+        pid._on_setpoint(foreign)
+        assert pid.setpoints == {1500: (0.0, 0.0), 1501: (0.1, 0.0), 1502: (0.2, 0.0)}
+        assert pid.bad_setpoints == 3
+        later = window([(0, [math.nan, 0.0], [0.0, 0.0])], stamp=Time(sec=1, nanosec=503_000_000))
+        pid._on_setpoint(later)  # a step without a setpoint yet holds the last valid one
+        assert pid.setpoints[1503] == (0.2, 0.0)
+        pid.destroy_node()
+    finally:
+        rclpy.try_shutdown()
