@@ -116,7 +116,10 @@ done
 start plant plant --ros-args "${common[@]}"
 echo "launch.sh: $mode run '$run_id': plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
 
-tail -n +1 -f "$logs/plant.log" --pid "${pids[plant]}" | grep --line-buffered -E 'plant: (t =|run complete|node set)|ERROR|WARN' &
+# tail ends with this shell (killed below, or SIGKILLed): --pid $$ rather than the plant's,
+# which its parent (this shell, or once it is gone the system's init) may reap only later;
+# -s 0.2: it looks every 0.2 s, not every 1 s.
+tail -n +1 -f -s 0.2 "$logs/plant.log" --pid $$ | grep --line-buffered -E 'plant: (t =|run complete|node set)|ERROR|WARN' &
 tail_pid=$!
 status=0
 while kill -0 "${pids[plant]}" 2>/dev/null; do
