@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The performance benchmark: five figures, each beside a reference measured in the same run.
+The performance benchmark: seven figures, each beside a reference measured in the same run.
 
 :usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
 
@@ -26,12 +26,17 @@ The performance benchmark: five figures, each beside a reference measured in the
 3. Closed loop over DDS [control steps per s]: the lockstep node set (plant, trajectory,
    two PIDs, separate processes) against an rclpy ping-pong between two processes with the
    same messages, QoS and executor (bench/dds_pingpong.py); also its real-time factor.
-4. Realtime mode [share of periods within ±10 % of 1 ms]: the plant's timer in the running
-   node set against a bare timer of the same executor in an otherwise idle process, and a
-   plain sleep-until-deadline loop under SCHED_FIFO without ROS (the machine's own limit);
-   the rate, p50 / p99 periods and CPU per node are printed beside.
+4. Free-running mode [share of periods within ±10 % of 1 ms]: the plant's timer in the
+   running node set against a bare timer of the same executor in an otherwise idle process,
+   and a plain sleep-until-deadline loop under SCHED_FIFO without ROS (the machine's own
+   limit); the rate, p50 / p99 periods, command ages and CPU per node are printed beside.
 5. Recorder [messages per s with 0 drops]: the recorder alone against the rate the node
    set produces when it is recorded (bench/recorder_throughput.py).
+6. Realtime, recorded as launch.sh records it [real-time factor, max tracking error]: the
+   paced realtime mode and the free-running one, calm and beside a CPU-bound process at
+   normal priority, against lockstep's tracking error (the offline loop's).
+7. CPU per control step summed over the node set's processes [ms], in the calm recorded
+   realtime runs, against one control period.
 
 Prints figures; never asserts on time (the machine is noisy: only the ratios of one run
 count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
@@ -62,6 +67,8 @@ REPEATS = 3
 #: Runs of each node-set measurement and its reference, alternated: the median counts. The
 #: lockstep rate alone ranged 0.45–0.58 of the ping-pong over three pairs of about 20 s.
 NODE_SET_REPEATS = 5
+#: Runs of each recorded realtime measurement: the median real-time factor counts.
+REALTIME_REPEATS = 3
 
 
 class Table:
@@ -153,16 +160,16 @@ def closed_loop_over_dds(values, table):
     for _ in range(NODE_SET_REPEATS):
         bare_runs.append(node_set_bench.timer_reference())
         sleep_runs.append(node_set_bench.sleep_loop_reference())
-        realtime_runs.append(node_set_bench.run('realtime', duration,
+        realtime_runs.append(node_set_bench.run('free_running', duration,
                                                 domain_id=node_set_bench.DOMAIN_REALTIME))
     share = statistics.median(node_set_bench.within_share(run['periods'])
                               for run in realtime_runs)
     bare = statistics.median(node_set_bench.within_share(line) for line in bare_runs)
-    table.add('4. realtime periods within ±10 % of 1 ms [%]', f'{share:.1f}',
+    table.add('4. free-running periods within ±10 % of 1 ms [%]', f'{share:.1f}',
               f'{bare:.1f} (bare EventsExecutor timer)', f'{share / max(bare, 1e-9):.2f}',
               '≥ 99 %')
     for run in realtime_runs:
-        table.note(f'realtime plant: {run["periods"]}')
+        table.note(f'free-running plant: {run["periods"]}; {run["command_ages"]}')
     for line in bare_runs:
         table.note(f'bare timer: {line}')
     for line in sleep_runs:
@@ -172,7 +179,7 @@ def closed_loop_over_dds(values, table):
                f'{bare:.1f} %, sleep loop without ROS {sleep:.1f} % (the limit of the machine)')
     cpu = ', '.join(f'{node} {share:.0f} %'
                     for node, share in realtime_runs[0]['cpu_percent'].items())
-    table.note(f'realtime CPU per node (% of one core, first run): {cpu}')
+    table.note(f'free-running CPU per node (% of one core, first run): {cpu}')
 
     recorded = node_set_bench.run('lockstep', duration, record=True,
                                   domain_id=node_set_bench.DOMAIN_RECORDED)
@@ -182,6 +189,41 @@ def closed_loop_over_dds(values, table):
     table.add('5. recorder [messages/s, 0 drops]', f'{sustained:.0f}',
               f'{produced:.0f} (node set recorded, {recorded["steps_per_second"]:.0f} steps/s)',
               f'{sustained / produced:.1f}', '≥ 5')
+    realtime_modes(values, table)
+
+
+def realtime_modes(values, table):
+    """Figures 6 and 7: the realtime modes recorded, calm and beside a busy core; CPU."""
+    duration = values['run_duration']
+    lockstep_error = np.degrees(closed_loop.run(values).tracking_error()[0])
+    reference = ' / '.join(f'{e:.4f}°' for e in lockstep_error)
+    calm_cpu = []
+    for mode, hog, target in (('realtime', False, '≥ 0.95'), ('realtime', True, '≥ 0.6'),
+                              ('free_running', False, 'none set'),
+                              ('free_running', True, 'none set')):
+        runs = [node_set_bench.run(mode, duration, record=True, hog=hog,
+                                   domain_id=node_set_bench.DOMAIN_REALTIME)
+                for _ in range(REALTIME_REPEATS)]
+        run = sorted(runs, key=lambda r: r['real_time_factor'])[REALTIME_REPEATS // 2]
+        where = 'beside a busy core' if hog else 'calm'
+        error = ' / '.join(f'{e:.4f}°' for e in run['max_error_deg'])
+        table.add(f'6. {mode} recorded, {where}: real-time factor; max error θ1 / θ2',
+                  f'{run["real_time_factor"]:.2f}; {error}', f'1; {reference} (lockstep)',
+                  f'{run["real_time_factor"]:.2f}', target)
+        table.note(f'{mode} {where}: real-time factors '
+                   + ', '.join(f'{r["real_time_factor"]:.3f}' for r in runs)
+                   + '; max errors ' + ', '.join(
+                       '/'.join(f'{e:.3f}' for e in r['max_error_deg']) for r in runs)
+                   + ' deg' + (f'; {run["command_ages"]}' if run['command_ages'] else ''))
+        if mode == 'realtime' and not hog:
+            calm_cpu = runs
+    cpu = statistics.median(run['cpu_ms_per_step'] for run in calm_cpu)
+    period_ms = values['control_period'] * 1e3
+    table.add('7. CPU per control step, all processes [ms]', f'{cpu:.2f}',
+              f'{period_ms:g} (one control period)', f'{cpu / period_ms:.2f}', '≤ 0.5')
+    shares = ', '.join(f'{node} {share:.0f} %'
+                       for node, share in calm_cpu[0]['cpu_percent'].items())
+    table.note(f'recorded realtime CPU per node (% of one core, first calm run): {shares}')
 
 
 def main():

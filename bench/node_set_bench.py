@@ -36,10 +36,12 @@ import tempfile
 import threading
 import time
 
+from planar2dof_sim import params
 from planar2dof_sim.plant_node import STEPS_PER_SECOND
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from node_set_runner import node_environment, run_node_set  # noqa: E402, I100
+from node_set_runner import (joint_states, max_error_deg, node_environment,  # noqa: E402, I100
+                             run_node_set)
 from recorder_throughput import cpu_seconds  # noqa: E402  (bench/, the script's folder)
 
 DOMAIN_LOCKSTEP, DOMAIN_RECORDED, DOMAIN_REALTIME, DOMAIN_TIMER = 216, 217, 218, 219
@@ -88,28 +90,39 @@ class CpuSampler:
                 for name, start in self.first.items()}
 
 
-def run(mode='lockstep', duration=10.0, record=False, domain_id=DOMAIN_LOCKSTEP):
+def run(mode='lockstep', duration=10.0, record=False, domain_id=DOMAIN_LOCKSTEP, hog=False):
     """
     Run the node set once; return its figures.
 
-    :param mode: 'lockstep' or 'realtime'
+    :param mode: plant.mode: 'lockstep', 'realtime' or 'free_running'
     :param duration: simulated time [s]
     :param record: also run the recorder (every topic)
+    :param hog: run a CPU-bound process at normal priority beside the node set
     :return: dict: steps_per_second, real_time_factor, cpu_percent {node: % of one core},
-        periods (realtime: the plant's period statistics line), messages (recorded, if any)
+        cpu_ms_per_step (summed over the node set's processes), periods (realtime modes:
+        the plant's period statistics line), command_ages (free_running), and when
+        recorded: messages, max_error_deg (max |q_des − q| per joint over the bag)
     :raises RuntimeError: a node failed or the plant did not complete the run
     """
     samplers = []
+    hogs = []
 
     def sample(processes, _common, _env, _logs):
+        if hog:
+            hogs.append(subprocess.Popen([sys.executable, '-c', 'while True: pass']))
         samplers.append(CpuSampler(processes))
         samplers[0].start()
 
     with tempfile.TemporaryDirectory(prefix='node_set_bench_') as tmp:
-        bag, codes, logs = run_node_set(
-            Path(tmp), domain_id, ['-p', f'run_duration:={duration}', '-p',
-                                   f'plant.mode:={mode}'],
-            during=sample, timeout=60.0 + 200.0 * duration, record=record)
+        try:
+            bag, codes, logs = run_node_set(
+                Path(tmp), domain_id, ['-p', f'run_duration:={duration}', '-p',
+                                       f'plant.mode:={mode}'],
+                during=sample, timeout=60.0 + 200.0 * duration, record=record)
+        finally:
+            for process in hogs:
+                process.kill()
+                process.wait()
         cpu = samplers[0].stop() if samplers else {}
         plant_log = (logs / 'plant.log').read_text()
         if any(codes.values()) or 'run complete' not in plant_log:
@@ -118,11 +131,19 @@ def run(mode='lockstep', duration=10.0, record=False, domain_id=DOMAIN_LOCKSTEP)
         rate = re.search(STEPS_PER_SECOND + r' ([\d.]+), real-time factor ([\d.]+)', plant_log)
         figures['steps_per_second'] = float(rate.group(1))
         figures['real_time_factor'] = float(rate.group(2))
+        wall = samplers[0].stopped - samplers[0].started
+        steps = round(duration / params.SCHEMA['control_period'].default)
+        figures['cpu_ms_per_step'] = sum(cpu.values()) / 100.0 * wall / steps * 1e3
         periods = re.search(r'realtime periods: .*', plant_log)
         figures['periods'] = periods.group(0) if periods else None
+        ages = re.search(r'command age \[control periods\]: .*', plant_log)
+        figures['command_ages'] = ages.group(0) if ages else None
         if record:
             summary = re.search(r'recorded (\d+) messages', (logs / 'recorder.log').read_text())
             figures['messages'] = int(summary.group(1))
+            figures['max_error_deg'] = max_error_deg(joint_states(bag),
+                                                     params.load(overrides={
+                                                         'run_duration': duration}))
     return figures
 
 
@@ -208,20 +229,31 @@ def within_share(line):
 
 
 def main():
-    """Print lockstep and realtime figures of the node set."""
+    """Print the node set's figures in each mode, calm and beside a busy core."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=10.0, help='simulated time [s]')
     args = parser.parse_args()
     for name, kwargs in (('lockstep', {}),
                          ('lockstep + recorder', {'record': True,
                                                   'domain_id': DOMAIN_RECORDED}),
-                         ('realtime', {'mode': 'realtime', 'domain_id': DOMAIN_REALTIME})):
+                         ('realtime + recorder', {'mode': 'realtime', 'record': True,
+                                                  'domain_id': DOMAIN_REALTIME}),
+                         ('realtime + recorder, busy core', {
+                             'mode': 'realtime', 'record': True, 'hog': True,
+                             'domain_id': DOMAIN_REALTIME}),
+                         ('free_running + recorder', {'mode': 'free_running', 'record': True,
+                                                      'domain_id': DOMAIN_REALTIME})):
         figures = run(duration=args.duration, **kwargs)
         cpu = ', '.join(f'{node} {share:.0f} %' for node, share in figures['cpu_percent'].items())
         print(f'{name}: {figures["steps_per_second"]:.0f} steps/s, real-time factor '
-              f'{figures["real_time_factor"]:.3f}; CPU {cpu}')
-        if figures['periods']:
-            print(f'  {figures["periods"]}')
+              f'{figures["real_time_factor"]:.3f}; CPU {cpu}, '
+              f'{figures["cpu_ms_per_step"]:.2f} ms per step summed')
+        if 'max_error_deg' in figures:
+            print('  max tracking error ' + ' / '.join(f'{e:.4f}°'
+                                                       for e in figures['max_error_deg']))
+        for line in (figures['periods'], figures['command_ages']):
+            if line:
+                print(f'  {line}')
     print(f'bare EventsExecutor timer: {timer_reference()}')
     print(f'sleep loop, no ROS: {sleep_loop_reference()}')
 

@@ -511,7 +511,7 @@ def _matrix(rows, labels):
 def spin_until_done(node):
     """Spin the plant until its run is complete; return its exit status."""
     bounded_spin(node, until=lambda: node.done)
-    if node.done:  # not after a signal: the context is gone then
+    if node.done:  # not after a stop request (signal, launcher gone): the run was cut short
         node.flush()
     return node.exit_code
 

@@ -86,7 +86,8 @@ def start_pid(j, common, env, logs, name=None):
                                      f'joint_name:=joint{j}'] + common, env, logs)
 
 
-def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True):
+def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True,
+                 controllers=None):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
@@ -96,6 +97,8 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     :param timeout: wall time the plant may take to finish the run [s]
     :param record: start the recorder (and make the plant wait for it); the bag path
         returned does not exist otherwise
+    :param controllers: callable(common, env, logs) that starts the controllers in place of
+        the two PIDs and returns them as {name: process} (a user's node); None: the PIDs
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
@@ -113,8 +116,11 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
             wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
         processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
                                         env, logs)
-        for j in (1, 2):
-            processes[f'pid{j}'] = start_pid(j, common, env, logs)
+        if controllers is None:
+            for j in (1, 2):
+                processes[f'pid{j}'] = start_pid(j, common, env, logs)
+        else:
+            processes.update(controllers(common, env, logs))
         processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
         if during is not None:
             wait_for_line(logs, 'plant', 'run starts', processes['plant'])
@@ -168,3 +174,19 @@ def published_and_recorded(bag, logs):
     pairs['/setpoint'] = (number('trajectory', r'published (\d+) setpoint messages'),
                           counts.get('/setpoint', 0))
     return pairs
+
+
+def max_error_deg(states, values):
+    """
+    Return the max |q_des − q| per joint of a run's /joint_states [deg].
+
+    :param states: {step: (position, velocity, effort)}, see :func:`joint_states`
+    :param values: the run's parameters (the plan is rebuilt from them)
+    """
+    import numpy as np
+    from planar2dof_sim import closed_loop
+    plan = closed_loop.build_trajectory(values)
+    steps = sorted(states)
+    q = np.array([states[k][0] for k in steps])
+    q_des = np.array([plan.sample(k * values['control_period'])[0] for k in steps])
+    return np.degrees(np.max(np.abs(q_des - q), axis=0))

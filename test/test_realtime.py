@@ -26,8 +26,9 @@ import subprocess
 import sys
 import time
 
-from node_set_runner import (joint_states, node_environment, published_and_recorded,
-                             run_node_set, start, start_pid, stop, wait_for_line)
+from node_set_runner import (joint_states, max_error_deg, node_environment,
+                             published_and_recorded, run_node_set, start, start_pid, stop,
+                             wait_for_line)
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 import pytest
@@ -39,15 +40,6 @@ PAPER_RUN = 10.0  # [s] of sim time: the whole maneuver
 def busy_core():
     """Start a CPU-bound child at normal priority (a compile, a browser tab)."""
     return subprocess.Popen([sys.executable, '-c', 'while True: pass'])
-
-
-def tracking_error_deg(states, values):
-    """Return the max |q_des − q| per joint of a run's /joint_states [deg]."""
-    plan = closed_loop.build_trajectory(values)
-    steps = sorted(states)
-    q = np.array([states[k][0] for k in steps])
-    q_des = np.array([plan.sample(k * values['control_period'])[0] for k in steps])
-    return np.degrees(np.max(np.abs(q_des - q), axis=0))
 
 
 @pytest.mark.parametrize('hog', [False, True], ids=['calm', 'beside_a_busy_core'])
@@ -73,7 +65,7 @@ def test_paced_realtime_tracks_as_lockstep_and_loses_nothing(tmp_path, hog, reli
     values = params.load(overrides={'run_duration': PAPER_RUN})
     states = joint_states(bag)
     assert sorted(states) == list(range(round(PAPER_RUN / values['control_period']) + 1))
-    error = tracking_error_deg(states, values)
+    error = max_error_deg(states, values)
     assert np.all(error <= 0.05), f'max tracking error {error} deg'
     record = closed_loop.run(values)
     ros_q = np.array([states[k][0] for k in sorted(states)])
