@@ -37,7 +37,7 @@ import time
 
 from numba import njit
 import numpy as np
-from planar2dof_sim import closed_loop, params
+from planar2dof_sim import assembly, closed_loop, params
 from planar2dof_sim.model.chain import chain_derivative
 from scipy.integrate import solve_ivp
 
@@ -73,7 +73,7 @@ def median_microseconds(function, calls, repeats=5):
 
 def rhs_microseconds(values, calls=20000, repeats=5):
     """Return (Python call, compiled loop) µs per right-hand side at a moving state."""
-    chain, _, x = closed_loop.build_plant(values)
+    chain, _, x = assembly.build_plant(values)
     x = x + 1e-3 * np.random.default_rng(1).standard_normal(x.size)
     tau = np.array([0.1, 0.01] + [0.0] * (chain.n_links - 2))[:chain.n_links]
     python_call = median_microseconds(lambda: chain.derivative(x, tau), calls, repeats)
@@ -99,7 +99,7 @@ def method_values(values, spec):
 
 def step_microseconds(values, periods=2000):
     """Return (CPU µs per plant step, RHS evaluations per step) along the maneuver's start."""
-    chain, plant, x = closed_loop.build_plant(values)
+    chain, plant, x = assembly.build_plant(values)
     dt = values['control_period']
     plant.step(x, np.zeros(chain.n_links), 0.0, dt)
     plant.reset()
@@ -121,12 +121,12 @@ def flexible_maneuver(values):
 
 def rigid_maneuver(values):
     """Return (wall time [s], final angles [rad]) of the same loop on the rigid model."""
-    trajectory = closed_loop.build_trajectory(values)
-    controllers = closed_loop.build_controllers(values)
+    trajectory = assembly.build_trajectory(values)
+    controllers = assembly.build_controllers(values)
     dt = values['control_period']
     state = np.array(list(values['initial_positions']) + [0.0, 0.0])
     start = time.perf_counter()
-    for k in range(closed_loop.step_count(values)):
+    for k in range(assembly.step_count(values)):
         q_des, qd_des, _ = trajectory.sample(k * dt)
         tau = np.array(closed_loop.control_efforts(controllers, q_des, qd_des, state[:2],
                                                    state[2:]))

@@ -48,7 +48,7 @@ import statistics
 import sys
 
 import numpy as np
-from planar2dof_sim import closed_loop, params
+from planar2dof_sim import assembly, closed_loop, params
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_core  # noqa: E402, I100  (the scripts beside this one)
@@ -183,7 +183,7 @@ def closed_loop_over_dds(values, table):
 
     recorded = node_set_bench.run('lockstep', duration, record=True,
                                   domain_id=node_set_bench.DOMAIN_RECORDED)
-    wall = closed_loop.step_count(values) / recorded['steps_per_second']
+    wall = assembly.step_count(values) / recorded['steps_per_second']
     produced = recorded['messages'] / wall
     sustained, _ = recorder_throughput.max_sustained_rate(start=4000.0)
     table.add('5. recorder [messages/s, 0 drops]', f'{sustained:.0f}',

@@ -31,7 +31,7 @@ import numpy as np
 
 # The working tree's package, not an installed copy that may predate it.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from planar2dof_sim import closed_loop, params  # noqa: E402, I100
+from planar2dof_sim import assembly, closed_loop, metrics, params  # noqa: E402, I100
 
 #: The defaults before issue 11 (kp, ki, kd per joint; no derivative filter).
 OLD_GAINS = {'pid.kp': [3.0, 0.6], 'pid.ki': [6.0, 1.2], 'pid.kd': [0.25, 0.05],
@@ -47,16 +47,16 @@ def measure(values, periods):
     """
     record = closed_loop.run(values, command_delay=periods)
     peak, _ = record.tracking_error()
-    share, _ = closed_loop.saturation(record.tau, values['pid.effort_limit'])
+    share, _ = metrics.saturation(record.tau, values['pid.effort_limit'])
     return np.degrees(peak), share
 
 
 def delay_floor(values, periods):
     """Return max over t of |q_des(t) − q_des(t + N·dt)| per joint [°]."""
-    trajectory = closed_loop.build_trajectory(values)
+    trajectory = assembly.build_trajectory(values)
     dt = values['control_period']
     q_des = np.array([trajectory.sample(k * dt)[0]
-                      for k in range(closed_loop.step_count(values) + 1)])
+                      for k in range(assembly.step_count(values) + 1)])
     return np.degrees(np.max(np.abs(q_des[periods:] - q_des[:len(q_des) - periods]), axis=0))
 
 

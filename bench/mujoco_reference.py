@@ -60,7 +60,7 @@ import time
 
 import mujoco
 import numpy as np
-from planar2dof_sim import closed_loop, params
+from planar2dof_sim import assembly, closed_loop, params
 from planar2dof_sim.model.rigid_link import cylinder_principal_moments
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
@@ -194,10 +194,10 @@ def run_maneuver(values, arm=None):
     arm = arm or Arm(values)
     arm.reset(values['initial_positions'])
     model, data = arm.model, arm.data
-    trajectory = closed_loop.build_trajectory(values)
-    controllers = closed_loop.build_controllers(values)
+    trajectory = assembly.build_trajectory(values)
+    controllers = assembly.build_controllers(values)
     dt = values['control_period']
-    n_steps = closed_loop.step_count(values)
+    n_steps = assembly.step_count(values)
     nstep = steps_per_period(values, model.opt.timestep)
     q = np.empty((n_steps + 1, len(arm.qpos)))
     start = time.perf_counter()
@@ -271,7 +271,7 @@ def settle(values, duration=3.0):
     :param duration: simulated settling time [s]
     """
     arm = Arm(values)
-    controllers = closed_loop.build_controllers(values)
+    controllers = assembly.build_controllers(values)
     hold = np.array(values['initial_positions'])
     nstep = steps_per_period(values)
     for _ in range(int(round(duration / values['control_period']))):
@@ -289,7 +289,7 @@ def static_sag(values):
     Ours: the tests' root-found equilibrium (holding torques at the initial angles);
     MuJoCo: :func:`settle`. The displacement is in the joint (parent) frame in both.
     """
-    chain, _, _ = closed_loop.build_plant(values)
+    chain, _, _ = assembly.build_plant(values)
     x, holding = static_equilibrium(chain, values['initial_positions'])
     out = chain.outputs(x, holding)
     ours = np.column_stack([out.joint_displacements,

@@ -25,58 +25,15 @@ while k < N), with the setpoint of t_k.
 """
 
 from dataclasses import dataclass
-import math
 from numbers import Integral
 
 import numpy as np
 
-from .integrator import PlantIntegrator
-from .model.chain import (SerialChain, TOTAL_END_EFFECTOR, TOTAL_GRAVITY, TOTAL_KINETIC,
-                          TOTAL_SPRING)
-from .params import ModelParameters, pid_gains
-from .pid import PidController
-from .trajectory import JointTrajectory
-
-#: Table 3 of the paper: the achieved final angles of its simulation [deg].
-PAPER_ACHIEVED_DEG = (150.0 + 7.0 / 60.0, -(32.0 + 42.0 / 60.0))
-
-
-def build_trajectory(values):
-    """
-    Return the :class:`~planar2dof_sim.trajectory.JointTrajectory` the parameters describe.
-
-    :param values: validated flat parameters (:func:`planar2dof_sim.params.load`)
-    """
-    n_links = len(values['link.mass'])
-    via = np.array(values['trajectory.via'])
-    common = {'q_start': values['trajectory.start'], 'q_final': values['trajectory.final'],
-              'duration': values['trajectory.duration'],
-              'via_times': values['trajectory.via_times']}
-    if values['trajectory.via_frame'] == 'cartesian':
-        return JointTrajectory.from_cartesian_vias(
-            via_points_xy=via.reshape(-1, 2), link_lengths=values['link.length'],
-            elbow=values['trajectory.elbow'], **common)
-    return JointTrajectory.from_via_points(q_vias=via.reshape(-1, n_links), **common)
-
-
-def build_controllers(values):
-    """Return one :class:`~planar2dof_sim.pid.PidController` per joint."""
-    return [PidController(pid_gains(values, j), values['control_period'])
-            for j in range(len(values['link.mass']))]
-
-
-def build_plant(values):
-    """Return (chain, integrator, initial state) for the parameters."""
-    chain = SerialChain.from_parameters(ModelParameters.from_values(values))
-    integrator = PlantIntegrator(chain, values['integrator.method'],
-                                 values['integrator.rtol'], values['integrator.atol'],
-                                 values['integrator.max_step'])
-    return chain, integrator, chain.initial_state(values['initial_positions'])
-
-
-def step_count(values):
-    """Return the number of control periods in a run (run_duration / control_period)."""
-    return int(round(values['run_duration'] / values['control_period']))
+from . import params
+from .assembly import build_controllers, build_plant, build_trajectory, step_count
+from .integrator import COMPILED_METHODS
+from .metrics import tracking_errors
+from .model.chain import TOTAL_END_EFFECTOR, TOTAL_GRAVITY, TOTAL_KINETIC, TOTAL_SPRING
 
 
 @dataclass
@@ -192,56 +149,16 @@ def run(values, progress=None, command_delay=0):
                      dissipated_energy=states[:, chain.dissipated_energy_index].copy())
 
 
-def saturation(tau, limits):
+def warm_up():
     """
-    Return (share of instants with any joint at its limit, peak |tau| per joint [N·m]).
+    Compile, or load from numba's on-disk cache, everything a run calls.
 
-    An instant counts as saturated when |tau| >= limit for at least one joint: the PID
-    clips to exactly ±limit, so equality is the saturated case.
-
-    :param tau: efforts, one row per instant [N·m]
-    :param limits: effort limit per joint [N·m]
+    ``scripts/setup.sh`` calls it after the build, so that the first node or ``simulate``
+    run of a fresh install loads machine code instead of compiling it.
     """
-    magnitude = np.abs(np.asarray(tau, dtype=float))
-    at_limit = np.any(magnitude >= np.asarray(limits, dtype=float), axis=1)
-    return float(np.mean(at_limit)), np.max(magnitude, axis=0)
-
-
-def degrees_minutes(angle):
-    """
-    Format an angle as degrees and arc minutes, e.g. ``150°7′``.
-
-    :param angle: angle [rad]
-    """
-    total = round(abs(math.degrees(angle)) * 60.0)
-    sign = '-' if angle < 0 and total else ''
-    return f'{sign}{total // 60}°{total % 60}′'
-
-
-def tracking_errors(q_des, q):
-    """
-    Return (max |e|, RMS e) per joint [rad] of e = q_des − q.
-
-    :param q_des: setpoint angles, one row per instant [rad]
-    :param q: measured angles at the same instants [rad]
-    """
-    error = np.asarray(q_des) - np.asarray(q)
-    return np.max(np.abs(error), axis=0), np.sqrt(np.mean(error ** 2, axis=0))
-
-
-def table3_lines(title, start, final, achieved):
-    """
-    Return Table 3 as text: initial, set and achieved angle per joint, the paper's beside.
-
-    :param title: first line
-    :param start: initial angles [rad]; :param final: set angles [rad]
-    :param achieved: final measured angles [rad]
-    """
-    paper = PAPER_ACHIEVED_DEG if len(achieved) == 2 else ()
-    lines = [title, f'{"joint":<7}{"initial":>10}{"set":>10}{"achieved":>11}{"paper":>10}']
-    for j, angle in enumerate(achieved):
-        reference = degrees_minutes(math.radians(paper[j])) if j < len(paper) else '-'
-        lines.append(f'θ{j + 1:<6}{degrees_minutes(start[j]):>10}'
-                     f'{degrees_minutes(final[j]):>10}{degrees_minutes(angle):>11}'
-                     f'{reference:>10}')
-    return lines
+    values = params.load(overrides={'run_duration': 0.002, 'control_period': 0.001})
+    for method in COMPILED_METHODS:
+        run(dict(values, **{'integrator.method': method}))
+    chain, _, x = build_plant(values)
+    chain.outputs(x, np.zeros(chain.n_links))
+    chain.derivative(x, np.zeros(chain.n_links))

@@ -18,34 +18,30 @@ Advance the plant over one control period under a zero-order-hold effort (no ROS
 The offline ``simulate`` and the ROS plant node both step the model through
 :class:`PlantIntegrator`, so that the same inputs give bit-identical states in both.
 
-Two families of methods:
+Two families of methods (:mod:`planar2dof_sim.integration_methods` lists them):
 
-- :data:`COMPILED_METHODS` integrate a whole period inside one numba-compiled call on the
+- the compiled ones integrate a whole period inside one numba-compiled call on the
   compiled right-hand side (:func:`~planar2dof_sim.model.chain.chain_derivative`):
   ``DOPRI5``, the adaptive Dormand–Prince 5(4) pair with scipy RK45's error norm and step
   control (same rtol/atol meaning), and ``RK4``, the classic fixed-step Runge–Kutta with
-  the sub-step ``max_step``.
-- :data:`SCIPY_METHODS` call scipy's solve_ivp on the same compiled right-hand side.
+  the sub-step ``max_step``;
+- scipy's call solve_ivp on the same compiled right-hand side.
 
-The default is DOPRI5: it adapts its step by itself. RK4 with 1.25e-4 s sub-steps is the
-fastest method that keeps the joint angles of the paper's maneuver within 1e-5 rad of a
-tight-tolerance run (``bench/bench_core.py``): the stiff joint-1 tilt-damper mode (about
-−1.6e4 1/s) bounds every explicit method's step near 2e-4 s, so adapting gains little
-there, but a fixed sub-step diverges once stiffer dampers push that mode past RK4's
-stability limit.
+The default is DOPRI5: it adapts its step by itself. RK4 with a fixed sub-step is faster on
+the paper's maneuver (``python -m bench.bench_core`` measures by how much and how close to a
+tight-tolerance run): the stiff joint-1 tilt-damper mode bounds every explicit method's step,
+so adapting gains little there, but a fixed sub-step diverges once stiffer dampers push that
+mode past RK4's stability limit.
 """
 
 from numba import njit
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .integration_methods import (COMPILED_METHODS, DEFAULT_ATOL, DEFAULT_MAX_STEP,
+                                  DEFAULT_METHOD, DEFAULT_RTOL, METHODS)
 from .model.chain import chain_derivative, normalise_quaternions
-from .params import fixed_substeps, INTEGRATOR_METHODS, SCHEMA
-
-#: Every method, scipy's first (RK45 as the paper's ode45), then the compiled ones.
-METHODS = INTEGRATOR_METHODS
-SCIPY_METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')
-COMPILED_METHODS = ('DOPRI5', 'RK4')
+from .params import fixed_substeps
 
 #: Status codes of the compiled period integrators.
 OK, STEP_TOO_SMALL, NOT_FINITE = 0, 1, 2
@@ -246,16 +242,16 @@ class PlantIntegrator:
     step size the previous one ended on, so a restart does not pay for a new step search.
 
     :param chain: :class:`~planar2dof_sim.model.chain.SerialChain`
-    :param method: one of :data:`METHODS` (defaults: the parameter schema's)
+    :param method: one of :data:`~planar2dof_sim.integration_methods.METHODS` (defaults:
+        :mod:`planar2dof_sim.integration_methods`, as in the parameter schema)
     :param rtol: relative tolerance (adaptive methods)
     :param atol: absolute tolerance (adaptive methods)
     :param max_step: sub-step of the fixed-step method RK4 [s]; must divide the control
         period (the adaptive methods ignore it)
     """
 
-    def __init__(self, chain, method=SCHEMA['integrator.method'].default,
-                 rtol=SCHEMA['integrator.rtol'].default, atol=SCHEMA['integrator.atol'].default,
-                 max_step=SCHEMA['integrator.max_step'].default):
+    def __init__(self, chain, method=DEFAULT_METHOD, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL,
+                 max_step=DEFAULT_MAX_STEP):
         if method not in METHODS:
             raise ValueError(f'integrator.method = {method!r} is not one of {METHODS}')
         if not max_step > 0.0:
@@ -325,20 +321,3 @@ class PlantIntegrator:
     def reset(self):
         """Forget the step-size history (a new run starts with a fresh initial step)."""
         self._next_step = None
-
-
-def warm_up():
-    """
-    Compile, or load from numba's on-disk cache, everything a run calls.
-
-    ``scripts/setup.sh`` calls it after the build, so that the first node or ``simulate``
-    run of a fresh install loads machine code (a fraction of a second) instead of compiling
-    it (about ten seconds).
-    """
-    from . import closed_loop, params
-    values = params.load(overrides={'run_duration': 0.002, 'control_period': 0.001})
-    for method in COMPILED_METHODS:
-        closed_loop.run(dict(values, **{'integrator.method': method}))
-    chain, _, x = closed_loop.build_plant(values)
-    chain.outputs(x, np.zeros(chain.n_links))
-    chain.derivative(x, np.zeros(chain.n_links))

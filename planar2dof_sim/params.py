@@ -32,14 +32,9 @@ import os
 import numpy as np
 import yaml
 
-from . import pid
+from . import integration_methods, pid
 
 PI = math.pi
-#: integrator.method choices: scipy's solve_ivp methods, then the compiled ones
-#: (:data:`planar2dof_sim.integrator.METHODS` is this tuple).
-INTEGRATOR_METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA', 'DOPRI5', 'RK4')
-#: Methods with a fixed sub-step (integrator.max_step).
-FIXED_STEP_METHODS = ('RK4',)
 
 
 class ParameterError(ValueError):
@@ -104,26 +99,29 @@ class ParamSpec:
             return False
         return self.maximum is None or value <= self.maximum
 
-    def check(self, value):
+    def check(self, value, error=None):
         """
-        Return the value (floats for numbers) if accepted, else raise ParameterError.
+        Return the value (floats for numbers) if accepted, else raise ``error``.
 
+        :param value: candidate value
+        :param error: ValueError subclass to raise (None: :class:`ParameterError`), so that
+            a module with its own error type (the PID, the planner) words it the same way
         :raises ParameterError: naming the parameter, the value and :meth:`constraint`
         """
+        error = error or ParameterError
         if not self.is_array:
             if not self._accepts(value):
-                raise ParameterError(f'{self.name} = {value!r} is out of range: '
-                                     f'{self.constraint()}')
+                raise error(f'{self.name} = {value!r} is out of range: {self.constraint()}')
             if self.choices:
                 return value
             return int(value) if self.integer else float(value)
         if not isinstance(value, (list, tuple, np.ndarray, array.array)):
-            raise ParameterError(f'{self.name} = {value!r} must be a list of numbers; '
-                                 f'each {self.constraint()}')
+            raise error(f'{self.name} = {value!r} must be a list of numbers; '
+                        f'each {self.constraint()}')
         for i, item in enumerate(value):
             if not self._accepts(item):
-                raise ParameterError(f'{self.name}[{i}] = {item!r} is out of range: '
-                                     f'{self.constraint()}')
+                raise error(f'{self.name}[{i}] = {item!r} is out of range: '
+                            f'{self.constraint()}')
         return [float(v) for v in value]
 
 
@@ -249,16 +247,18 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('wait_for_recorder', False, '',
               'publishers wait for one more subscriber (the recorder) before the run starts',
               choices=(True, False)),
-    ParamSpec('integrator.method', 'DOPRI5', '',
+    ParamSpec('integrator.method', integration_methods.DEFAULT_METHOD, '',
               "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff) or "
               'a compiled one (DOPRI5: adaptive Dormand-Prince 5(4) with the rtol/atol of '
               'RK45; RK4: classic Runge-Kutta, fixed sub-step integrator.max_step)',
-              choices=INTEGRATOR_METHODS),
-    ParamSpec('integrator.rtol', 1e-6, '', 'relative tolerance of the integrator',
+              choices=integration_methods.METHODS),
+    ParamSpec('integrator.rtol', integration_methods.DEFAULT_RTOL, '',
+              'relative tolerance of the integrator',
               minimum=1e-13, maximum=1e-2),
-    ParamSpec('integrator.atol', 1e-9, '', 'absolute tolerance of the integrator',
+    ParamSpec('integrator.atol', integration_methods.DEFAULT_ATOL, '',
+              'absolute tolerance of the integrator',
               minimum=1e-15, maximum=1e-2),
-    ParamSpec('integrator.max_step', 1.25e-4, 's',
+    ParamSpec('integrator.max_step', integration_methods.DEFAULT_MAX_STEP, 's',
               'sub-step of the fixed-step method (RK4); must divide control_period into a '
               'whole number of sub-steps and stay below the RK4 stability limit 2.8/|λ| of the '
               'stiffest mode (about 1.7e-4 s for the Table 2 tilt damper of joint 1); the '
@@ -336,7 +336,7 @@ def validate(values):
     if checked['control_period'] > checked['run_duration']:
         raise ParameterError(f'control_period = {checked["control_period"]} s must be <= '
                              f'run_duration = {checked["run_duration"]} s')
-    if checked['integrator.method'] in FIXED_STEP_METHODS:
+    if checked['integrator.method'] in integration_methods.FIXED_STEP_METHODS:
         fixed_substeps(checked['control_period'], checked['integrator.max_step'])
     per_via = n_links if checked['trajectory.via_frame'] == 'joint' else 2
     via = checked['trajectory.via']
@@ -369,42 +369,6 @@ def load(path=None, overrides=None):
         values.update(read_yaml(path))
     values.update(overrides or {})
     return validate(values)
-
-
-@dataclass(frozen=True)
-class ModelParameters:
-    """Physical parameters of the chain (arrays have one entry per link/joint, base first)."""
-
-    gravity: float
-    mass: np.ndarray
-    length: np.ndarray
-    radius: np.ndarray
-    k_xy: np.ndarray
-    k_z: np.ndarray
-    c_xy: np.ndarray
-    c_z: np.ndarray
-    k_tilt: np.ndarray
-    c_tilt: np.ndarray
-    gap: np.ndarray
-
-    @property
-    def n_links(self):
-        """Return the number of links."""
-        return len(self.mass)
-
-    @classmethod
-    def from_values(cls, values):
-        """Build from a validated flat parameter dict (see :func:`load`)."""
-        arrays = {name.split('.')[1]: np.array(values[name]) for name in PER_LINK
-                  if name.startswith(('link.', 'joint.'))}
-        return cls(gravity=values['gravity'], **arrays)
-
-
-def pid_gains(values, joint_index):
-    """Return the :class:`~planar2dof_sim.pid.PidGains` of one joint (0-based index)."""
-    scalar = {name: values['pid.' + name][joint_index] if SCHEMA['pid.' + name].is_array
-              else values['pid.' + name] for name in pid.GAIN_FIELDS}
-    return pid.PidGains(**scalar)
 
 
 def nest(values):

@@ -29,7 +29,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from . import interface, params
+from . import assembly, interface, params
 from .node_main import run, Throttle
 from .pid import GAIN_FIELDS, PidController
 from .ros_params import NodeParameters
@@ -81,7 +81,7 @@ class JointPid(Node):
                                         f'be one of {", ".join(names)}')
         self.index = names.index(self.joint)
         self.dt = values['control_period']
-        self.controller = PidController(params.pid_gains(values, self.index), self.dt)
+        self.controller = PidController(assembly.pid_gains(values, self.index), self.dt)
         self.states = {}
         self.setpoints = {}
         self.last_setpoint = None
@@ -105,7 +105,7 @@ class JointPid(Node):
                                f'anti-windup {gains.anti_windup}')
 
     def _on_change(self, values):
-        self.controller.set_gains(params.pid_gains(values, self.index))
+        self.controller.set_gains(assembly.pid_gains(values, self.index))
         self.get_logger().info(f'pid {self.joint}: gains now {self.controller.gains}')
 
     def _on_state(self, msg):

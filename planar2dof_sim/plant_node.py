@@ -49,7 +49,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, String
 
-from . import closed_loop, interface, params
+from . import assembly, interface, params
 from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
@@ -81,10 +81,10 @@ class Plant(Node):
         """Declare and check the parameters, build the model, set up the topics."""
         super().__init__('plant')
         self.values = NodeParameters(self).values
-        self.chain, self.integrator, self.state = closed_loop.build_plant(self.values)
+        self.chain, self.integrator, self.state = assembly.build_plant(self.values)
         self.joint_names = interface.joint_names(self.chain.n_links)
         self.dt = self.values['control_period']
-        self.n_steps = closed_loop.step_count(self.values)
+        self.n_steps = assembly.step_count(self.values)
         self.step = 0
         self.applied = [SAFE_TORQUE] * self.chain.n_links
         mode = self.values['plant.mode']

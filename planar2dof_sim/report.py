@@ -41,12 +41,12 @@ from mcap.exceptions import McapError
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import interface, params
+from . import assembly, interface
 from .bag_reader import read_run, skipped_lines as skipped_message_lines
-from .closed_loop import build_trajectory, degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
+from .kinematics import chain_points, planar_forward_kinematics
+from .metrics import degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
 from .pid import GAIN_FIELDS
 from .run_summary import run_arrays
-from .trajectory import planar_forward_kinematics
 
 #: Size of every PNG figure [in]; at :data:`DPI` it is 800 × 500 px.
 FIGURE_SIZE = (8.0, 5.0)
@@ -152,19 +152,6 @@ def _nearest(t, instant):
     return int(np.argmin(np.abs(np.asarray(t) - instant)))
 
 
-def fk_points(q, lengths):
-    """
-    Return joint 1, joint 2 and tip of the rigid arm for angles ``q`` [rad], shape (n, 3, 2) [m].
-
-    :param q: joint angles, one row per instant [rad]
-    :param lengths: link lengths [m]
-    """
-    q = np.atleast_2d(q)
-    elbow = planar_forward_kinematics(q[:, 0], q[:, 1], lengths[0], 0.0)
-    tip = planar_forward_kinematics(q[:, 0], q[:, 1], lengths[0], lengths[1])
-    return np.stack([np.zeros((len(q), 2)), np.column_stack(elbow), np.column_stack(tip)], 1)
-
-
 def arm_points(data):
     """
     Return (t [s], points (n, 3, 2) [m], source): joint 1, joint 2 and tip in the x–y plane.
@@ -174,7 +161,7 @@ def arm_points(data):
     kinematics of the measured joint angles.
     """
     if not data.available(interface.LINK_POSES.name):
-        return data.run['t'], fk_points(data.run['q'], data.lengths), 'FK of /joint_states'
+        return data.run['t'], chain_points(data.run['q'], data.lengths), 'FK of /joint_states'
     stream = data.streams[interface.LINK_POSES.name]
     poses = stream.rows.reshape(len(stream.t), -1, 7)
     ends = []
@@ -216,7 +203,7 @@ def desired_knots(data):
     parameters sampled there (labelled 'planned, not reached').
     """
     t, q_des, _ = data.matched() if data.available(interface.SETPOINT.name) else ([], [], [])
-    plan = build_trajectory(data.values)
+    plan = assembly.build_trajectory(data.values)
     times = [('start', 0.0)] + [('via', v) for v in data.values['trajectory.via_times']]
     times.append(('final', data.values['trajectory.duration']))
     knots = []
@@ -398,7 +385,7 @@ def fig_arm_snapshot(fig, data, instant, number):
     draw_base(ax)
     if data.available(interface.SETPOINT.name):
         t_des, q_des, _ = data.matched()
-        desired = fk_points(q_des[_nearest(t_des, moment)], data.lengths)[0]
+        desired = chain_points(q_des[_nearest(t_des, moment)], data.lengths)[0]
         draw_arm(ax, desired, 'black', labels=('desired (setpoint)', None), dashed=True)
     draw_arm(ax, points[index], None, labels=(f'link 1 (from {source})', 'link 2'))
     q = data.run['q'][_nearest(data.run['t'], moment)]
@@ -454,7 +441,7 @@ def torques(fig, data):
     axes = fig.subplots(effort.shape[1], 1, sharex=True)
     for j, ax in enumerate(axes):
         ax.plot(stream.t, effort[:, j], color=COLOURS[j], label=f'τ{j + 1} applied')
-        limit = params.pid_gains(data.values, j).effort_limit
+        limit = assembly.pid_gains(data.values, j).effort_limit
         if np.max(np.abs(effort[:, j])) > 0.5 * limit:
             for sign in (1.0, -1.0):
                 ax.axhline(sign * limit, color='gray', ls=':',
@@ -659,7 +646,7 @@ def run_section(data):
                                             for name, spec in GAIN_FIELDS.items()) + ' |',
               '|---' * (len(GAIN_FIELDS) + 1) + '|']
     for j in range(len(v['link.mass'])):
-        gains = params.pid_gains(v, j)
+        gains = assembly.pid_gains(v, j)
         lines.append(f'| joint{j + 1} | ' + ' | '.join(
             f'{getattr(gains, name):g}' if isinstance(getattr(gains, name), float)
             else str(getattr(gains, name)) for name in GAIN_FIELDS) + ' |')

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import interface, params
 from .bag_reader import read_run, skipped_lines
-from .closed_loop import table3_lines, tracking_errors
+from .metrics import table3_lines, tracking_errors
 
 
 def run_arrays(bag):

@@ -20,8 +20,9 @@ import time
 
 import numpy as np
 
-from . import closed_loop, params
-from .integrator import METHODS, NonFiniteStateError
+from . import closed_loop, metrics, params
+from .integration_methods import METHODS
+from .integrator import NonFiniteStateError
 
 
 def command_delay(text):
@@ -69,15 +70,15 @@ def summary(record, values, wall_time, command_delay=0):
     """
     peak, rms = record.tracking_error()
     simulated = record.t[-1]
-    lines = closed_loop.table3_lines('Table 3: initial and final joint angles',
-                                     values['trajectory.start'], values['trajectory.final'],
-                                     record.q[-1])
+    lines = metrics.table3_lines('Table 3: initial and final joint angles',
+                                 values['trajectory.start'], values['trajectory.final'],
+                                 record.q[-1])
     lines.append('tracking error e = q_des − q:')
     for j in range(len(peak)):
         lines.append(f'  joint{j + 1}: max {np.degrees(peak[j]):.4f}° '
                      f'({peak[j]:.3e} rad), RMS {np.degrees(rms[j]):.4f}°')
     limits = values['pid.effort_limit']
-    share, peak_effort = closed_loop.saturation(record.tau, limits)
+    share, peak_effort = metrics.saturation(record.tau, limits)
     lines.append(f'efforts: at the effort limit (|tau| >= pid.effort_limit) on {share:.1%} of '
                  'steps; peak |tau| ' + ', '.join(
                      f'joint{j + 1} {p:.4g} N·m (limit {limit:g})'

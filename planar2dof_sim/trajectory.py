@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Joint-space cubic via-point trajectories and planar two-link kinematics.
+Joint-space cubic via-point trajectories (no ROS).
 
 Every joint follows piecewise cubic polynomials written, as in the paper, in
 the single global time t in [0, T]:
@@ -40,19 +40,12 @@ import math
 
 import numpy as np
 
-ELBOW_CHOICES = ('positive', 'negative')
+from .kinematics import planar_inverse_kinematics, TrajectoryError, UnreachablePointError
+from .params import ParamSpec
 
-# Round-off alone can push cos(q2) slightly past +-1 for points on the
-# workspace boundary; anything beyond this is a genuinely unreachable point.
-_COS_ROUND_OFF = 1e-12
-
-
-class TrajectoryError(ValueError):
-    """Invalid input to a trajectory or kinematics function of this module."""
-
-
-class UnreachablePointError(TrajectoryError):
-    """End-effector point outside the annulus the two-link arm can reach."""
+#: Duration of a plan: finite, > 0 [s].
+_DURATION = ParamSpec('duration', None, 's', 'time at which the plan reaches its end',
+                      minimum=0.0, minimum_inclusive=False)
 
 
 def _position_row(t):
@@ -111,46 +104,6 @@ def _solve_coefficients(knot_times, knot_positions):
 
     solution = np.linalg.solve(np.array(rows), np.array(values))
     return solution.T.reshape(n_joints, n_segments, 4)
-
-
-def _finite_number(name, value, unit):
-    """
-    Return value as a float, or raise TrajectoryError naming the field.
-
-    :param name: field name used in the error message
-    :param value: the value to check
-    :param unit: unit of the field, e.g. 'm'
-    :return: the value as a finite float [unit]
-    """
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise TrajectoryError(
-            f'{name} = {value!r} is not accepted: must be a finite number [{unit}]') from None
-    if not math.isfinite(number):
-        raise TrajectoryError(
-            f'{name} = {number!r} {unit} is out of range: must be a finite number')
-    return number
-
-
-def _positive_number(name, value, unit):
-    """
-    Return value as a float, or raise TrajectoryError unless it is finite and > 0.
-
-    :param name: field name used in the error message
-    :param value: the value to check
-    :param unit: unit of the field, e.g. 's'
-    :return: the value as a finite float > 0 [unit]
-    """
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise TrajectoryError(
-            f'{name} = {value!r} is not accepted: must be a finite number > 0 [{unit}]') from None
-    if not (math.isfinite(number) and number > 0.0):
-        raise TrajectoryError(
-            f'{name} = {number!r} {unit} is out of range: must be a finite number > 0')
-    return number
 
 
 def _finite_array(name, value, unit):
@@ -324,7 +277,7 @@ class JointTrajectory:
         :return: the trajectory
         :raises TrajectoryError: if an argument is not of the accepted shape or range
         """
-        duration = _positive_number('duration', duration, 's')
+        duration = _DURATION.check(duration, TrajectoryError)
         q_start = _joint_vector('q_start', q_start)
         n_joints = q_start.size
         vias = _finite_array('q_vias', q_vias, 'rad')
@@ -413,61 +366,3 @@ class JointTrajectory:
             q_vias=[0.2606 * math.pi, 0.5384 * math.pi],
             q_final=[5.0 * math.pi / 6.0, -math.pi / 6.0],
             duration=10.0)
-
-
-def planar_forward_kinematics(q1, q2, l1, l2):
-    """
-    Compute the end-effector (tip of link 2) position of the planar two-link arm.
-
-    Works element-wise on scalars or numpy arrays of joint angles.
-
-    :param q1: angle of link 1 from the base x axis [rad]
-    :param q2: angle of link 2 relative to link 1 [rad]
-    :param l1: length of link 1 [m]
-    :param l2: length of link 2 [m]
-    :return: end-effector position (x, y) in the base plane [m]
-    """
-    x = l1 * np.cos(q1) + l2 * np.cos(q1 + q2)
-    y = l1 * np.sin(q1) + l2 * np.sin(q1 + q2)
-    return x, y
-
-
-def planar_inverse_kinematics(x, y, l1, l2, elbow='positive'):
-    """
-    Compute the joint angles that put the end effector of the two-link arm at (x, y).
-
-    A point is reachable if its distance from the base lies in
-    [|l1 - l2|, l1 + l2]. At the base itself (reachable only when l1 = l2)
-    q1 is arbitrary and 0 is returned.
-
-    :param x: end-effector x coordinate in the base plane [m]
-    :param y: end-effector y coordinate in the base plane [m]
-    :param l1: length of link 1, > 0 [m]
-    :param l2: length of link 2, > 0 [m]
-    :param elbow: 'positive' for the solution with q2 >= 0, 'negative' for q2 <= 0
-    :return: joint angles (q1, q2), each in [-pi, pi] [rad]
-    :raises UnreachablePointError: if (x, y) is outside the reachable range
-    :raises TrajectoryError: if an argument is not of the accepted type or range
-    """
-    if elbow not in ELBOW_CHOICES:
-        raise TrajectoryError(
-            f"elbow = {elbow!r} is not accepted: must be 'positive' (q2 >= 0) or "
-            f"'negative' (q2 <= 0)")
-    x = _finite_number('x', x, 'm')
-    y = _finite_number('y', y, 'm')
-    l1 = _positive_number('l1', l1, 'm')
-    l2 = _positive_number('l2', l2, 'm')
-
-    cos_q2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if abs(cos_q2) > 1.0 + _COS_ROUND_OFF:
-        raise UnreachablePointError(
-            f'point (x={x:.6g} m, y={y:.6g} m) is unreachable: its distance '
-            f'{math.hypot(x, y):.6g} m from the base is outside the reachable range '
-            f'[|l1 - l2|, l1 + l2] = [{abs(l1 - l2):.6g}, {l1 + l2:.6g}] m')
-    cos_q2 = min(1.0, max(-1.0, cos_q2))
-    sin_q2 = math.sqrt(1.0 - cos_q2 * cos_q2)
-    if elbow == 'negative':
-        sin_q2 = -sin_q2
-    q2 = math.atan2(sin_q2, cos_q2)
-    q1 = math.atan2(y, x) - math.atan2(l2 * sin_q2, l1 + l2 * cos_q2)
-    return math.remainder(q1, 2.0 * math.pi), q2

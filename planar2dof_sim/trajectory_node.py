@@ -31,7 +31,7 @@ import numpy as np
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from . import closed_loop, interface
+from . import assembly, interface
 from .node_main import run
 from .ros_params import NodeParameters
 
@@ -46,7 +46,7 @@ class Trajectory(Node):
         """Declare and check the parameters, plan, publish the plan, follow /clock."""
         super().__init__('trajectory')
         self.values = NodeParameters(self).values
-        self.plan = closed_loop.build_trajectory(self.values)
+        self.plan = assembly.build_trajectory(self.values)
         self.joint_names = interface.joint_names(self.plan.n_joints)
         self.dt = self.values['control_period']
         self.window = self.values['trajectory.setpoint_window']

@@ -35,7 +35,7 @@ colcon build --base-paths . > log/last_build.txt 2>&1 \
 # the source package, so that the first node or simulate run loads machine code instead of
 # compiling it (about ten seconds). From / the installed package is imported, from the
 # root the source tree.
-warm='from planar2dof_sim.integrator import warm_up; warm_up()'
+warm='from planar2dof_sim.closed_loop import warm_up; warm_up()'
 ( set +u; source install/setup.bash; cd / && python3 -c "$warm" ) \
   || { echo "[setup] numba warm-up of install/ failed" >&2; exit 1; }
 python3 -c "$warm" || { echo "[setup] numba warm-up of the source tree failed" >&2; exit 1; }

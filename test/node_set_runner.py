@@ -184,8 +184,8 @@ def max_error_deg(states, values):
     :param values: the run's parameters (the plan is rebuilt from them)
     """
     import numpy as np
-    from planar2dof_sim import closed_loop
-    plan = closed_loop.build_trajectory(values)
+    from planar2dof_sim import assembly
+    plan = assembly.build_trajectory(values)
     steps = sorted(states)
     q = np.array([states[k][0] for k in steps])
     q_des = np.array([plan.sample(k * values['control_period'])[0] for k in steps])

@@ -32,7 +32,8 @@ from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PointStamped
 from node_set_runner import RUN_DURATION, run_node_set
 import numpy as np
-from planar2dof_sim import bag_reader, closed_loop, interface, params, report, run_summary
+from planar2dof_sim import bag_reader, closed_loop, interface, metrics, params, report
+from planar2dof_sim import run_summary
 from planar2dof_sim.bag import bag_message_counts, BagWriter, QosDescription, read_bag
 import pytest
 from rclpy.serialization import serialize_message
@@ -328,7 +329,7 @@ def test_three_joint_bag(tmp_path, with_parameters):
         rows = [line for line in section(markdown, 'Table 3').splitlines()
                 if line.startswith('| θ')]
         assert [row.split('|')[4].strip() for row in rows] == [
-            closed_loop.degrees_minutes(q) for q in record.q[-1]]
+            metrics.degrees_minutes(q) for q in record.q[-1]]
         assert f'| /setpoint | {bag_reader.OTHER_JOINTS} | 1 |' in markdown
 
 

@@ -25,10 +25,11 @@ import subprocess
 import sys
 
 import numpy as np
-from planar2dof_sim import closed_loop, integrator, params
+from planar2dof_sim import closed_loop, integration_methods, params
+from planar2dof_sim.assembly import ModelParameters
 from planar2dof_sim.integrator import NonFiniteStateError, PlantIntegrator
 from planar2dof_sim.model.chain import SerialChain
-from planar2dof_sim.params import ModelParameters, ParameterError
+from planar2dof_sim.params import ParameterError
 import pytest
 from scipy.integrate import solve_ivp
 
@@ -60,9 +61,9 @@ def reference_period(chain, x, torques):
 
 def test_method_lists_agree_with_the_schema():
     """Prove the schema's integrator.method choices are exactly the integrator's methods."""
-    assert params.SCHEMA['integrator.method'].choices == integrator.METHODS
-    assert set(integrator.METHODS) == (set(integrator.SCIPY_METHODS)
-                                       | set(integrator.COMPILED_METHODS))
+    assert params.SCHEMA['integrator.method'].choices == integration_methods.METHODS
+    assert set(integration_methods.METHODS) == (set(integration_methods.SCIPY_METHODS)
+                                                | set(integration_methods.COMPILED_METHODS))
 
 
 def test_dopri5_takes_the_steps_of_scipy_rk45():

@@ -17,9 +17,9 @@
 import math
 
 import numpy as np
-from planar2dof_sim import closed_loop, params
+from planar2dof_sim import assembly, params
+from planar2dof_sim.kinematics import planar_forward_kinematics
 from planar2dof_sim.markers import ArmMarkers
-from planar2dof_sim.trajectory import planar_forward_kinematics
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
@@ -41,7 +41,7 @@ def marker_axis(marker):
 def arm_state(q, settle):
     """Return (chain, outputs) at joint angles q, after ``settle`` s of free sag."""
     values = params.load()
-    chain, _, x = closed_loop.build_plant(values)
+    chain, _, x = assembly.build_plant(values)
     x = chain.initial_state(q)
     if settle:
         x = solve_ivp(lambda _t, y: chain.derivative(y, (0.0, 0.0)), (0.0, settle), x,

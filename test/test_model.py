@@ -25,9 +25,9 @@ import math
 
 import numpy as np
 from planar2dof_sim import params
+from planar2dof_sim.assembly import ModelParameters
 from planar2dof_sim.model import quaternion
 from planar2dof_sim.model.chain import SerialChain
-from planar2dof_sim.params import ModelParameters
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import root

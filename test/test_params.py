@@ -17,7 +17,7 @@
 import math
 from pathlib import Path
 
-from planar2dof_sim import params
+from planar2dof_sim import assembly, params
 from planar2dof_sim.pid import PidGains
 import pytest
 
@@ -94,7 +94,7 @@ def test_unreadable_file_is_a_clear_error(tmp_path):
 def test_pid_gains_per_joint():
     """Prove pid_gains picks each joint's entries and the shared strategy."""
     values = params.load(overrides={'pid.kp': [1.5, 0.5], 'pid.anti_windup': 'none'})
-    gains = params.pid_gains(values, 1)
+    gains = assembly.pid_gains(values, 1)
     assert isinstance(gains, PidGains)
     assert gains.kp == 0.5 and gains.anti_windup == 'none'
     assert gains.effort_limit == values['pid.effort_limit'][1]

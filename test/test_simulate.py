@@ -18,8 +18,8 @@ import csv
 import math
 
 import numpy as np
-from planar2dof_sim import closed_loop, simulate
-from planar2dof_sim.trajectory import planar_forward_kinematics
+from planar2dof_sim import metrics, simulate
+from planar2dof_sim.kinematics import planar_forward_kinematics
 import pytest
 from scipy.interpolate import CubicSpline
 
@@ -99,15 +99,15 @@ def test_bad_parameter_file_exits_2_naming_the_field(tmp_path, capsys):
 
 def test_degrees_minutes():
     """Prove the Table 3 formatting against hand conversions."""
-    assert closed_loop.degrees_minutes(math.radians(150 + 7 / 60)) == '150°7′'
-    assert closed_loop.degrees_minutes(math.radians(-(32 + 42 / 60))) == '-32°42′'
-    assert closed_loop.degrees_minutes(0.0) == '0°0′'
+    assert metrics.degrees_minutes(math.radians(150 + 7 / 60)) == '150°7′'
+    assert metrics.degrees_minutes(math.radians(-(32 + 42 / 60))) == '-32°42′'
+    assert metrics.degrees_minutes(0.0) == '0°0′'
 
 
 def test_saturation_counts_steps_at_the_limit():
     """Prove the saturation share counts |tau| >= limit on any joint, against a hand count."""
     tau = [[5.0, 0.0], [1.0, -2.0], [0.5, 1.9], [-4.9, 0.0]]
-    share, peak = closed_loop.saturation(tau, [5.0, 2.0])
+    share, peak = metrics.saturation(tau, [5.0, 2.0])
     assert share == 0.5  # rows 0 and 1
     assert list(peak) == [5.0, 2.0]
 

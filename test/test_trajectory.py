@@ -26,8 +26,8 @@ import re
 import numpy as np
 from numpy.polynomial import polynomial
 
+from planar2dof_sim.kinematics import planar_forward_kinematics, planar_inverse_kinematics
 from planar2dof_sim.trajectory import JointTrajectory, TrajectoryError, UnreachablePointError
-from planar2dof_sim.trajectory import planar_forward_kinematics, planar_inverse_kinematics
 
 import pytest
 
@@ -375,13 +375,13 @@ def paper_cartesian(**overrides):
 
 @pytest.mark.parametrize('build, match', [
     (lambda: paper_vias(duration=-1.0),
-     'duration = -1.0 s is out of range: must be a finite number > 0'),
+     'duration = -1.0 is out of range: must be a finite number > 0 [s]'),
     (lambda: paper_vias(duration=0.0),
-     'duration = 0.0 s is out of range: must be a finite number > 0'),
+     'duration = 0.0 is out of range: must be a finite number > 0 [s]'),
     (lambda: paper_vias(duration=math.inf),
-     'duration = inf s is out of range: must be a finite number > 0'),
+     'duration = inf is out of range: must be a finite number > 0 [s]'),
     (lambda: paper_vias(duration='ten'),
-     "duration = 'ten' is not accepted: must be a finite number > 0 [s]"),
+     "duration = 'ten' is out of range: must be a finite number > 0 [s]"),
     (lambda: paper_vias(via_times=[12.0]),
      'via_times must be strictly increasing inside (0, duration=10.0 s); got [12.0]'),
     (lambda: paper_vias(via_times=[-1.0]),
@@ -425,13 +425,13 @@ def paper_cartesian(**overrides):
     (lambda: planar_inverse_kinematics(0.1, 0.1, 0.1, 0.1, elbow='up'),
      "elbow = 'up' is not accepted: must be 'positive' (q2 >= 0) or 'negative' (q2 <= 0)"),
     (lambda: planar_inverse_kinematics(0.1, 0.1, -0.1, 0.1),
-     'l1 = -0.1 m is out of range: must be a finite number > 0'),
+     'l1 = -0.1 is out of range: must be a finite number > 0 [m]'),
     (lambda: planar_inverse_kinematics(0.1, 0.1, 0.1, 0.0),
-     'l2 = 0.0 m is out of range: must be a finite number > 0'),
+     'l2 = 0.0 is out of range: must be a finite number > 0 [m]'),
     (lambda: planar_inverse_kinematics(math.nan, 0.1, 0.1, 0.1),
-     'x = nan m is out of range: must be a finite number'),
+     'x = nan is out of range: must be a finite number [m]'),
     (lambda: planar_inverse_kinematics(0.1, None, 0.1, 0.1),
-     'y = None is not accepted: must be a finite number [m]'),
+     'y = None is out of range: must be a finite number [m]'),
     (lambda: paper_cartesian(link_lengths=(0.1, -0.1)),
      'link_lengths must be two finite lengths (l1, l2), each > 0 [m]; got [0.1, -0.1]'),
     (lambda: paper_cartesian(link_lengths=(0.1,)),

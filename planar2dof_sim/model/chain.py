@@ -252,7 +252,7 @@ class SerialChain:
 
     @classmethod
     def from_parameters(cls, model):
-        """Build the chain from a :class:`~planar2dof_sim.params.ModelParameters`."""
+        """Build the chain from a :class:`~planar2dof_sim.assembly.ModelParameters`."""
         gravity_w = np.array([0.0, 0.0, -model.gravity])
         links = [RigidLink(f'link{i + 1}', model.mass[i], model.length[i], model.radius[i],
                            gravity_w) for i in range(model.n_links)]

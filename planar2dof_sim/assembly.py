@@ -1,0 +1,106 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The run's objects built from parameter values: plant, planner and controllers (no ROS).
+
+Every consumer of parameters (the offline loop, the plant, trajectory and PID nodes, the
+report, the benchmarks) builds its objects here, so that one set of values makes the same
+chain, integrator, plan and gains everywhere: that is what keeps a lockstep run of the node
+set bit-identical to ``simulate``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import params, pid
+from .integrator import PlantIntegrator
+from .model.chain import SerialChain
+from .trajectory import JointTrajectory
+
+
+@dataclass(frozen=True)
+class ModelParameters:
+    """Physical parameters of the chain (arrays have one entry per link/joint, base first)."""
+
+    gravity: float
+    mass: np.ndarray
+    length: np.ndarray
+    radius: np.ndarray
+    k_xy: np.ndarray
+    k_z: np.ndarray
+    c_xy: np.ndarray
+    c_z: np.ndarray
+    k_tilt: np.ndarray
+    c_tilt: np.ndarray
+    gap: np.ndarray
+
+    @property
+    def n_links(self):
+        """Return the number of links."""
+        return len(self.mass)
+
+    @classmethod
+    def from_values(cls, values):
+        """Build from a validated flat parameter dict (see :func:`planar2dof_sim.params.load`)."""
+        arrays = {name.split('.')[1]: np.array(values[name]) for name in params.PER_LINK
+                  if name.startswith(('link.', 'joint.'))}
+        return cls(gravity=values['gravity'], **arrays)
+
+
+def pid_gains(values, joint_index):
+    """Return the :class:`~planar2dof_sim.pid.PidGains` of one joint (0-based index)."""
+    scalar = {name: values['pid.' + name][joint_index] if params.SCHEMA['pid.' + name].is_array
+              else values['pid.' + name] for name in pid.GAIN_FIELDS}
+    return pid.PidGains(**scalar)
+
+
+def build_trajectory(values):
+    """
+    Return the :class:`~planar2dof_sim.trajectory.JointTrajectory` the parameters describe.
+
+    :param values: validated flat parameters (:func:`planar2dof_sim.params.load`)
+    """
+    n_links = len(values['link.mass'])
+    via = np.array(values['trajectory.via'])
+    common = {'q_start': values['trajectory.start'], 'q_final': values['trajectory.final'],
+              'duration': values['trajectory.duration'],
+              'via_times': values['trajectory.via_times']}
+    if values['trajectory.via_frame'] == 'cartesian':
+        return JointTrajectory.from_cartesian_vias(
+            via_points_xy=via.reshape(-1, 2), link_lengths=values['link.length'],
+            elbow=values['trajectory.elbow'], **common)
+    return JointTrajectory.from_via_points(q_vias=via.reshape(-1, n_links), **common)
+
+
+def build_controllers(values):
+    """Return one :class:`~planar2dof_sim.pid.PidController` per joint."""
+    return [pid.PidController(pid_gains(values, j), values['control_period'])
+            for j in range(len(values['link.mass']))]
+
+
+def build_plant(values):
+    """Return (chain, integrator, initial state) for the parameters."""
+    chain = SerialChain.from_parameters(ModelParameters.from_values(values))
+    integrator = PlantIntegrator(chain, values['integrator.method'],
+                                 values['integrator.rtol'], values['integrator.atol'],
+                                 values['integrator.max_step'])
+    return chain, integrator, chain.initial_state(values['initial_positions'])
+
+
+def step_count(values):
+    """Return the number of control periods in a run (run_duration / control_period)."""
+    return int(round(values['run_duration'] / values['control_period']))
