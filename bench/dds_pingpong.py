@@ -137,7 +137,7 @@ def _run_echo(kind):
 def _run_ping(kind, warmup, duration, windows):
     """Play the plant side; print one JSON line with the window rates and latencies."""
     import rclpy
-    from planar2dof_sim import interface
+    from planar2dof_sim import interface, lockstep
     from sensor_msgs.msg import JointState
 
     rclpy.init()
@@ -158,8 +158,8 @@ def _run_ping(kind, warmup, duration, windows):
         states.publish(msg)
 
     def on_command(msg):
-        if run['finished'] or interface.stamp_step(msg.header.stamp,
-                                                   CONTROL_PERIOD) != run['step']:
+        if run['finished'] or lockstep.stamp_step(msg.header.stamp,
+                                                  CONTROL_PERIOD) != run['step']:
             return  # the answer to a re-sent step, already counted
         now = time.perf_counter()
         run['done'] += 1

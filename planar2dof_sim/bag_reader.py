@@ -38,7 +38,7 @@ import tempfile
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from . import interface, params
+from . import interface, lockstep, params
 from .bag import read_bag
 
 #: Reasons a message is skipped, as report.md and run_summary print them.
@@ -92,7 +92,7 @@ class _Spec:
 
 
 def _stamp(message):
-    return interface.stamp_nanoseconds(message.header.stamp)
+    return lockstep.stamp_nanoseconds(message.header.stamp)
 
 
 def _joint_state(msg):
@@ -108,7 +108,7 @@ def _setpoint(msg):
     # The points' offsets go with the values, so one array check covers them too.
     return _stamp(msg), tuple(msg.joint_names), [
         [list(p.positions), list(p.velocities), list(p.accelerations)] for p in msg.points], [
-        interface.stamp_nanoseconds(p.time_from_start) for p in msg.points]
+        lockstep.stamp_nanoseconds(p.time_from_start) for p in msg.points]
 
 
 def _poses(msg):

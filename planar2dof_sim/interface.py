@@ -30,6 +30,8 @@ from std_msgs.msg import Bool, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
+from .lockstep import split_nanoseconds
+
 #: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends. A
 #: reliable writer drops what a subscriber has not acknowledged once its history is full:
 #: 1000 (1 s at 1 kHz) lets the recorder fall that far behind (a load test lost 10 messages
@@ -135,99 +137,7 @@ def all_topics(n_joints):
             RUN_COMPLETE, RUN_PARAMETERS, DIAGNOSTICS]
 
 
-def split_nanoseconds(nanoseconds):
-    """Return (sec, nanosec) of a non-negative time in ns, as Time and Duration hold it."""
-    return nanoseconds // 1_000_000_000, nanoseconds % 1_000_000_000
-
-
 def step_stamp(step, control_period):
     """Return the sim-time stamp of control step ``step`` (t = step · control_period)."""
     sec, nanosec = split_nanoseconds(round(step * control_period * 1e9))
     return Time(sec=sec, nanosec=nanosec)
-
-
-def stamp_nanoseconds(stamp):
-    """Return a Time or Duration message as integer nanoseconds."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def time_step(nanoseconds, control_period):
-    """Return the control step a sim time [ns] belongs to (the nearest one)."""
-    return round(nanoseconds / (control_period * 1e9))
-
-
-def stamp_step(stamp, control_period):
-    """Return the control step a stamp belongs to (inverse of :func:`step_stamp`)."""
-    return time_step(stamp_nanoseconds(stamp), control_period)
-
-
-def point_nanoseconds(message):
-    """
-    Return the sim time of each point of a /setpoint window [ns].
-
-    A point's time is its message's header.stamp plus its own time_from_start.
-    """
-    start = stamp_nanoseconds(message.header.stamp)
-    return [start + stamp_nanoseconds(point.time_from_start) for point in message.points]
-
-
-class StepReply:
-    """
-    The answering side of lockstep: one new message per control step, repeats re-sent.
-
-    The plant sends a step again when an answer is late, so a step seen again gets the
-    same messages again and never recomputes them (a PID would integrate twice). With a
-    ``lookahead`` of L, the answer to step k also carries the messages of steps k+1 … k+L
-    (made once each): a planner whose setpoints depend on time alone sends them before the
-    states they go with, which takes it off the loop's critical path. With a ``window`` of
-    W, one message covers the W steps w·W … w·W + W − 1 (the planner's setpoint windows):
-    it is made and sent once, when the first step it covers is due. Nothing is sent until
-    the publisher has had its required subscribers once (start-up: the plant's re-send
-    brings the step back once they have matched); after that a subscriber that dies does
-    not silence the answers the others still need.
-
-    :param publisher: rclpy publisher of the answers
-    :param required_subscribers: subscriber count to wait for before answering
-    :param lookahead: steps answered ahead of the one asked for [steps]
-    :param window: steps covered by one message [steps]
-    """
-
-    def __init__(self, publisher, required_subscribers, lookahead=0, window=1):
-        self.publisher = publisher
-        self.required_subscribers = required_subscribers
-        self.lookahead = lookahead
-        self.window = window
-        self.last_step = -1
-        self.sent_through = -1  # last window sent
-        self.published = 0
-        self._messages = {}  # window: message, for the windows a repeat may ask again
-
-    def answer(self, step, make_message):
-        """
-        Publish the messages covering ``step`` … ``step + lookahead``, made the first time.
-
-        Messages already sent are not sent again unless ``step`` is a repeat (not newer than
-        the last step answered), which re-sends every one it covers.
-
-        :param make_message: callable(first step) returning the message of the window that
-            starts at that step
-        :return: whether a message was published
-        """
-        if not self.published and (
-                self.publisher.get_subscription_count() < self.required_subscribers):
-            return False
-        first, last = step // self.window, (step + self.lookahead) // self.window
-        if step <= self.last_step:  # a repeat: everything it asks for again, if still held
-            due = [w for w in range(first, last + 1) if w in self._messages]
-        else:
-            due = list(range(max(first, self.sent_through + 1), last + 1))
-            for w in due:
-                self._messages[w] = make_message(w * self.window)
-            for stale in [w for w in self._messages if w < first]:
-                del self._messages[stale]
-            self.sent_through = max(self.sent_through, last)
-            self.last_step = step
-        for w in due:
-            self.publisher.publish(self._messages[w])
-            self.published += 1
-        return True

@@ -21,7 +21,6 @@ once per step and publishes it stamped with that step. A step seen again (the
 plant re-sending) gets the same command again, so a re-send never advances the integrator.
 """
 
-import math
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -29,7 +28,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from . import assembly, interface, params
+from . import assembly, interface, lockstep, params
 from .node_main import run, Throttle
 from .pid import GAIN_FIELDS, PidController
 from .ros_params import NodeParameters
@@ -37,31 +36,6 @@ from .ros_params import NodeParameters
 CHANGEABLE = tuple('pid.' + name for name in GAIN_FIELDS)
 #: States kept while their setpoints have not come (10 s at 1 kHz) [messages].
 PENDING_STATES = 10000
-
-
-def window_setpoints(message, joint, control_period):
-    """
-    Return one joint's setpoints in a /setpoint window, one entry per point.
-
-    :param message: trajectory_msgs/JointTrajectory, points at header.stamp + time_from_start
-    :param joint: joint name, e.g. ``joint1``
-    :param control_period: step length [s]
-    :return: [(control step, (q_des [rad], qd_des [rad/s]) or None where unusable)]; a
-        message without points, or without this joint, is one unusable point at its stamp
-    """
-    if not message.points or joint not in message.joint_names:
-        return [(interface.stamp_step(message.header.stamp, control_period), None)]
-    i = list(message.joint_names).index(joint)
-    steps = [interface.time_step(t, control_period) for t in interface.point_nanoseconds(message)]
-    return [(step, _joint_setpoint(point, i)) for step, point in zip(steps, message.points)]
-
-
-def _joint_setpoint(point, i):
-    """Return (q_des, qd_des) of joint ``i`` of a point, or None if missing or not finite."""
-    if len(point.positions) <= i or len(point.velocities) <= i:
-        return None
-    setpoint = (point.positions[i], point.velocities[i])
-    return setpoint if all(math.isfinite(v) for v in setpoint) else None
 
 
 class JointPid(Node):
@@ -94,7 +68,7 @@ class JointPid(Node):
                                          interface.EFFORT_COMMANDS.name,
                                          interface.EFFORT_COMMANDS.qos)
         # The plant, and the recorder when there is one, must hear every command.
-        self.reply = interface.StepReply(commands, 1 + int(values['wait_for_recorder']))
+        self.reply = lockstep.StepReply(commands, 1 + int(values['wait_for_recorder']))
         self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
                                  self._on_state, interface.JOINT_STATES.qos)
         self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,
@@ -114,7 +88,7 @@ class JointPid(Node):
         i = list(msg.name).index(self.joint)
         if len(msg.position) <= i or len(msg.velocity) <= i:
             return  # not a state this controller can use; the plant never sends one
-        step = interface.stamp_step(msg.header.stamp, self.dt)
+        step = lockstep.stamp_step(msg.header.stamp, self.dt)
         self.states[step] = (msg.position[i], msg.velocity[i])
         if len(self.states) > PENDING_STATES:  # no setpoints for that long: keep the newest
             del self.states[next(iter(self.states))]
@@ -122,7 +96,7 @@ class JointPid(Node):
 
     def _on_setpoint(self, msg):
         self._drop_answered()
-        for step, setpoint in window_setpoints(msg, self.joint, self.dt):
+        for step, setpoint in lockstep.window_setpoints(msg, self.joint, self.dt):
             if setpoint is None:
                 self.bad_setpoints += 1
                 self._report_bad_setpoint()

@@ -49,7 +49,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, String
 
-from . import assembly, interface, params
+from . import assembly, interface, lockstep, params
 from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
@@ -237,7 +237,7 @@ class Plant(Node):
         now = time.monotonic()
         live = len(self.gate.live)
         reasons = self.gate.offer(list(msg.name), list(msg.effort),
-                                  interface.stamp_step(msg.header.stamp, self.dt),
+                                  lockstep.stamp_step(msg.header.stamp, self.dt),
                                   self.step if self.started else -1, now)
         if reasons:
             self._report()
@@ -266,7 +266,7 @@ class Plant(Node):
                 and (self.lockstep or self.clock.due(self.step, now)))
 
     def _on_recorder_progress(self, msg):
-        self.recorded_step = interface.stamp_step(msg.clock, self.dt)
+        self.recorded_step = lockstep.stamp_step(msg.clock, self.dt)
         self._recorder_moved = time.monotonic()
         if self.stepping and not self.done and self._may_step(self._recorder_moved):
             self._advance(self._recorder_moved)

@@ -31,7 +31,7 @@ import numpy as np
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from . import assembly, interface
+from . import assembly, interface, lockstep
 from .node_main import run
 from .ros_params import NodeParameters
 
@@ -55,9 +55,9 @@ class Trajectory(Node):
         # Every PID, and the recorder when there is one, must hear every setpoint.
         # The window holding step k + 1 goes out by step k: the PIDs hold its setpoint when
         # the state of k + 1 arrives, so the planner is off the lockstep's critical path.
-        self.reply = interface.StepReply(setpoints, self.plan.n_joints
-                                         + int(self.values['wait_for_recorder']), lookahead=1,
-                                         window=self.window)
+        self.reply = lockstep.StepReply(setpoints, self.plan.n_joints
+                                        + int(self.values['wait_for_recorder']), lookahead=1,
+                                        window=self.window)
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,
@@ -71,7 +71,7 @@ class Trajectory(Node):
     def _point(self, t, time_from_start):
         """Return the plan at ``t`` [s] as a point ``time_from_start`` [s] into its message."""
         q, qd, qdd = self.plan.sample(t)
-        sec, nanosec = interface.split_nanoseconds(round(time_from_start * 1e9))
+        sec, nanosec = lockstep.split_nanoseconds(round(time_from_start * 1e9))
         return JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(),
                                     accelerations=qdd.tolist(),
                                     time_from_start=DurationMsg(sec=sec, nanosec=nanosec))
@@ -84,7 +84,7 @@ class Trajectory(Node):
 
     def _on_clock(self, msg):
         first = not self.reply.published
-        if self.reply.answer(interface.stamp_step(msg.clock, self.dt), self._setpoint) and first:
+        if self.reply.answer(lockstep.stamp_step(msg.clock, self.dt), self._setpoint) and first:
             self.get_logger().info('trajectory: streaming setpoints')
 
     def _setpoint(self, first_step):

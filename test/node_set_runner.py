@@ -26,7 +26,7 @@ import signal
 import subprocess
 import time
 
-from planar2dof_sim import interface
+from planar2dof_sim import interface, lockstep
 from planar2dof_sim.bag_reader import read_run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -142,7 +142,7 @@ def joint_states(bag):
     run = read_run(bag)
     states = run.streams[interface.JOINT_STATES.name]
     dt = run.values['control_period']
-    return {interface.time_step(int(stamp), dt): tuple(tuple(values) for values in row.tolist())
+    return {lockstep.time_step(int(stamp), dt): tuple(tuple(values) for values in row.tolist())
             for stamp, row in zip(states.stamps, states.rows)}
 
 

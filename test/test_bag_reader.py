@@ -32,7 +32,8 @@ from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PointStamped
 from node_set_runner import RUN_DURATION, run_node_set
 import numpy as np
-from planar2dof_sim import bag_reader, closed_loop, interface, metrics, params, report
+from planar2dof_sim import bag_reader, closed_loop, interface, lockstep, metrics, params
+from planar2dof_sim import report
 from planar2dof_sim import run_summary
 from planar2dof_sim.bag import bag_message_counts, BagWriter, QosDescription, read_bag
 import pytest
@@ -68,7 +69,7 @@ def lockstep_runs(tmp_path_factory):
 
 def stamped(message, stamp_ns):
     """Return ``message`` with header.stamp set to ``stamp_ns`` [ns]."""
-    message.header.stamp.sec, message.header.stamp.nanosec = interface.split_nanoseconds(
+    message.header.stamp.sec, message.header.stamp.nanosec = lockstep.split_nanoseconds(
         stamp_ns)
     return message
 

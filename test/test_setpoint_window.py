@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-A PID's reading of /setpoint windows (pid_node.window_setpoints), without DDS.
+A PID's reading of /setpoint windows (lockstep.window_setpoints), without DDS.
 
 Each point's step is worked out by hand from header.stamp + time_from_start.
 """
@@ -21,7 +21,7 @@ Each point's step is worked out by hand from header.stamp + time_from_start.
 import math
 
 from builtin_interfaces.msg import Duration, Time
-from planar2dof_sim.pid_node import window_setpoints
+from planar2dof_sim.lockstep import window_setpoints
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 

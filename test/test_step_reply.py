@@ -13,13 +13,13 @@
 # limitations under the License.
 
 """
-Lockstep answers (interface.StepReply), without DDS: what is sent, once, and again.
+Lockstep answers (lockstep.StepReply), without DDS: what is sent, once, and again.
 
 A recording publisher stands in for rclpy's; messages are made by a counter, so a test can
 tell a message made twice from one sent twice.
 """
 
-from planar2dof_sim.interface import StepReply
+from planar2dof_sim.lockstep import StepReply
 
 
 class RecordingPublisher:
