@@ -108,10 +108,10 @@ if [ $record = 1 ]; then
   done
   grep -q 'recorder ready:' "$logs/recorder.log" || { cat "$logs/recorder.log" >&2; stop_all; exit 1; }
 fi
-start trajectory trajectory --ros-args "${common[@]}" -p use_sim_time:=true
+start trajectory trajectory --ros-args "${common[@]}"
 joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
 for j in $(seq "$joints"); do
-  start "pid_joint$j" pid --ros-args -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}" -p use_sim_time:=true
+  start "pid_joint$j" pid --ros-args -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
 done
 start plant plant --ros-args "${common[@]}"
 echo "launch.sh: $mode run '$run_id': plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"

@@ -38,7 +38,7 @@ setup(
     maintainer_email='planar2dof-sim@example.com',
     description='Two-link planar robot arm (multibond-graph model) as a virtual ROS 2 device.',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'simulate = planar2dof_sim.simulate:main',

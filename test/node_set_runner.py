@@ -26,11 +26,13 @@ import signal
 import subprocess
 import time
 
+from ament_index_python.packages import get_package_prefix
 from planar2dof_sim import interface, lockstep
 from planar2dof_sim.bag_reader import read_run
 
-ROOT = Path(__file__).resolve().parents[1]
-BIN = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim'
+# The executables of the package the ament index finds (the sourced install), wherever the
+# workspace is: <prefix>/lib/planar2dof_sim.
+BIN = Path(get_package_prefix('planar2dof_sim')) / 'lib' / 'planar2dof_sim'
 RUN_DURATION = 1.5
 
 

@@ -28,6 +28,7 @@ import subprocess
 import threading
 import time
 
+from ament_index_python.packages import get_package_prefix
 from bag_checks import assert_same_fields
 from bag_checks import read_with_rosbags
 from builtin_interfaces.msg import Duration
@@ -50,8 +51,7 @@ from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-ROOT = Path(__file__).resolve().parents[1]
-RECORDER = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim' / 'recorder'
+RECORDER = Path(get_package_prefix('planar2dof_sim')) / 'lib' / 'planar2dof_sim' / 'recorder'
 
 DOMAIN_SIGINT = 151
 DOMAIN_SIGTERM = 152
