@@ -17,7 +17,7 @@ One schema for every parameter: defaults, units, accepted ranges and validation.
 
 Names are the ROS parameter names (dotted, as a nested YAML file flattens them). Values
 that exist once per link or per joint are arrays, base first; their length sets the number
-of links. The PID entries take their ranges from :data:`planar2dof_sim.pid.GAIN_FIELDS`.
+of links. The PID reads its gains' ranges from here (:data:`planar2dof_sim.pid.GAIN_FIELDS`).
 
 The same YAML file serves ``--ros-args --params-file`` (under ``/**: ros__parameters:``)
 and ``simulate --params``; a file may hold only the values it overrides.
@@ -32,7 +32,7 @@ import os
 import numpy as np
 import yaml
 
-from . import integration_methods, pid
+from . import integration_methods
 
 PI = math.pi
 
@@ -140,14 +140,6 @@ def fixed_substeps(control_period, max_step):
     return int(count)
 
 
-def _pid_spec(name, default):
-    gain = pid.GAIN_FIELDS[name]
-    if gain.choices:
-        return ParamSpec('pid.' + name, default, '', gain.description, choices=gain.choices)
-    return ParamSpec('pid.' + name, default, gain.unit, gain.description, minimum=gain.minimum,
-                     minimum_inclusive=gain.minimum_inclusive, per='link')
-
-
 #: Every parameter, in the order the README lists them.
 SCHEMA = {spec.name: spec for spec in (
     ParamSpec('gravity', 9.81, 'm/s²', 'gravitational acceleration along −z; 0 turns it off',
@@ -197,13 +189,20 @@ SCHEMA = {spec.name: spec for spec in (
               'setpoints per /setpoint message: the planner sends the plan in windows of this '
               'many control steps, each one step before it begins (1: one message per step)',
               minimum=1, maximum=10000, integer=True),
-    _pid_spec('kp', [1.0, 0.4]),
-    _pid_spec('ki', [4.0, 4.0]),
-    _pid_spec('kd', [0.07, 0.013]),
-    _pid_spec('derivative_filter_tau', [0.0, 0.0]),
-    _pid_spec('effort_limit', [5.0, 2.0]),
-    _pid_spec('anti_windup', 'clamp'),
-    _pid_spec('tracking_time_constant', [0.1, 0.1]),
+    ParamSpec('pid.kp', [1.0, 0.4], 'N·m/rad', 'proportional gain', minimum=0.0, per='link'),
+    ParamSpec('pid.ki', [4.0, 4.0], 'N·m/(rad·s)', 'integral gain', minimum=0.0, per='link'),
+    ParamSpec('pid.kd', [0.07, 0.013], 'N·m·s/rad',
+              'derivative gain, on the joint-rate error qd_des - qd', minimum=0.0, per='link'),
+    ParamSpec('pid.derivative_filter_tau', [0.0, 0.0], 's',
+              'time constant of the first-order low-pass on the rate error; 0 = no filter',
+              minimum=0.0, per='link'),
+    ParamSpec('pid.effort_limit', [5.0, 2.0], 'N·m', 'symmetric saturation of the joint effort',
+              minimum=0.0, minimum_inclusive=False, per='link'),
+    ParamSpec('pid.anti_windup', 'clamp', '', 'integrator anti-windup strategy',
+              choices=('clamp', 'back_calculation', 'none')),
+    ParamSpec('pid.tracking_time_constant', [0.1, 0.1], 's',
+              'back-calculation tracking time constant (anti_windup = back_calculation)',
+              minimum=0.0, minimum_inclusive=False, per='link'),
     ParamSpec('control_period', 0.001, 's',
               'PID period and plant step (zero-order hold of the effort)',
               minimum=0.0, minimum_inclusive=False, maximum=0.1),

@@ -48,95 +48,32 @@ computed, so ``I[k]`` contains ``e[0] … e[k-1]`` and the output at step *k* de
 
 With ``ki = 0`` the integral term is held whatever the strategy.
 
-No ROS import: the ranges in :data:`GAIN_FIELDS` are the single source for both
-:meth:`PidGains.validate` and the ROS parameter descriptors built elsewhere.
+No ROS import: the ranges in :data:`GAIN_FIELDS`, the parameter schema's, are the single
+source for both :meth:`PidGains.validate` and the ROS parameter descriptors.
 """
 
-from dataclasses import dataclass, KW_ONLY
+from dataclasses import dataclass, KW_ONLY, replace
 import math
-from numbers import Real
 from types import MappingProxyType
 
-ANTI_WINDUP_STRATEGIES = ('clamp', 'back_calculation', 'none')
+from .params import ParamSpec, SCHEMA
+
+ANTI_WINDUP_STRATEGIES = SCHEMA['pid.anti_windup'].choices
 
 
 class PidParameterError(ValueError):
     """A PID gain or the control period is outside its accepted range."""
 
 
-@dataclass(frozen=True)
-class FieldSpec:
-    """
-    Accepted range, unit and meaning of one controller parameter.
-
-    A numeric field must be a finite real number ``>= minimum`` (``> minimum`` when
-    ``minimum_inclusive`` is false); a string field must be one of ``choices``.
-
-    :param name: parameter name, as in :class:`PidGains` and in error messages
-    :param unit: SI unit of the value; empty for a string field
-    :param description: one-line meaning, suitable for a ROS parameter descriptor
-    :param minimum: lower bound of a numeric field, in ``unit``
-    :param minimum_inclusive: whether ``minimum`` itself is accepted
-    :param choices: accepted values of a string field; empty for a numeric field
-    """
-
-    name: str
-    unit: str
-    description: str
-    minimum: float = 0.0
-    minimum_inclusive: bool = True
-    choices: tuple[str, ...] = ()
-
-    def constraint(self) -> str:
-        """
-        Describe the accepted values in words.
-
-        :return: e.g. ``'must be a finite number >= 0 [N·m/rad]'``
-        """
-        if self.choices:
-            return 'must be one of ' + ', '.join(repr(choice) for choice in self.choices)
-        relation = '>=' if self.minimum_inclusive else '>'
-        return f'must be a finite number {relation} {self.minimum:g} [{self.unit}]'
-
-    def check(self, value) -> None:
-        """
-        Raise unless ``value`` is accepted for this field.
-
-        :param value: candidate value of the field
-        :raises PidParameterError: naming the field, the value and :meth:`constraint`
-        """
-        if self.choices:
-            accepted = isinstance(value, str) and value in self.choices
-        elif isinstance(value, bool) or not isinstance(value, Real):
-            # bool is a Real subclass, but True as a gain is a configuration mistake.
-            accepted = False
-        elif self.minimum_inclusive:
-            accepted = math.isfinite(value) and value >= self.minimum
-        else:
-            accepted = math.isfinite(value) and value > self.minimum
-        if not accepted:
-            raise PidParameterError(
-                f'{self.name} = {value!r} is out of range: {self.constraint()}')
-
-
-#: Range, unit and description of every :class:`PidGains` field, in declaration order.
-GAIN_FIELDS = MappingProxyType({spec.name: spec for spec in (
-    FieldSpec('kp', 'N·m/rad', 'proportional gain'),
-    FieldSpec('ki', 'N·m/(rad·s)', 'integral gain'),
-    FieldSpec('kd', 'N·m·s/rad', 'derivative gain, on the joint-rate error qd_des - qd'),
-    FieldSpec('derivative_filter_tau', 's',
-              'time constant of the first-order low-pass on the rate error; 0 = no filter'),
-    FieldSpec('effort_limit', 'N·m', 'symmetric saturation of the joint effort',
-              minimum_inclusive=False),
-    FieldSpec('anti_windup', '', 'integrator anti-windup strategy',
-              choices=ANTI_WINDUP_STRATEGIES),
-    FieldSpec('tracking_time_constant', 's',
-              'back-calculation tracking time constant (anti_windup = back_calculation)',
-              minimum_inclusive=False),
-)})
+#: Range, unit and description of every :class:`PidGains` field, in declaration order:
+#: the schema's ``pid.*`` entries (:data:`planar2dof_sim.params.SCHEMA`), for one joint.
+GAIN_FIELDS = MappingProxyType({
+    name[len('pid.'):]: replace(spec, name=name[len('pid.'):], default=None, per=None)
+    for name, spec in SCHEMA.items() if name.startswith('pid.')})
 
 #: Range of the control period passed to :class:`PidController`.
-DT_FIELD = FieldSpec('dt', 's', 'fixed control period', minimum_inclusive=False)
+DT_FIELD = ParamSpec('dt', None, 's', 'fixed control period', minimum=0.0,
+                     minimum_inclusive=False)
 
 
 @dataclass(frozen=True)
@@ -176,7 +113,7 @@ class PidGains:
             and the accepted range
         """
         for name, spec in GAIN_FIELDS.items():
-            spec.check(getattr(self, name))
+            spec.check(getattr(self, name), PidParameterError)
 
 
 class PidController:
@@ -191,7 +128,7 @@ class PidController:
 
     def __init__(self, gains: PidGains, dt: float) -> None:
         """Validate ``dt`` and ``gains`` and start from zero integral and filter state."""
-        DT_FIELD.check(dt)
+        DT_FIELD.check(dt, PidParameterError)
         self._dt = float(dt)
         self._integral = 0.0
         self._rate_error_filtered = 0.0
