@@ -22,6 +22,10 @@ plant integrates over [t_k, t_k + dt) with those efforts held.
 ``command_delay`` N models the late commands of the realtime mode as a pure measurement
 delay of N·dt: the controllers at t_k read the joint state of t_(k−N) (the initial state
 while k < N), with the setpoint of t_k.
+
+``controller`` puts a user's control law in place of the PIDs (as ``launch.sh --controller
+none`` does for a user's node): the loop is the same, and its efforts are saturated at
+``pid.effort_limit`` as the plant saturates commands.
 """
 
 from dataclasses import dataclass
@@ -98,7 +102,7 @@ def control_efforts(controllers, q_des, qd_des, q, qd):
     return [c.update(q_des[j], qd_des[j], q[j], qd[j]) for j, c in enumerate(controllers)]
 
 
-def run(values, progress=None, command_delay=0):
+def run(values, progress=None, command_delay=0, controller=None):
     """
     Run the closed loop for ``run_duration`` and return its :class:`RunRecord`.
 
@@ -109,6 +113,10 @@ def run(values, progress=None, command_delay=0):
     :param progress: optional callable(k, n_steps) called every control period
     :param command_delay: measurement delay of the controllers [control periods], an
         integer >= 0; 0 is the undelayed loop
+    :param controller: optional callable(t_k [s], q [rad], q̇ [rad/s], q_des [rad],
+        q̇_des [rad/s], q̈_des [rad/s²]) returning one effort per joint [N·m], called once
+        per control step in place of the PIDs; the record holds its efforts saturated at
+        ``pid.effort_limit`` (what the plant applies). None: one PID per joint
     :raises ValueError: if ``command_delay`` is not an integer >= 0
     """
     if isinstance(command_delay, bool) or not isinstance(command_delay, Integral) or (
@@ -117,7 +125,8 @@ def run(values, progress=None, command_delay=0):
                          '[control periods]')
     chain, integrator, x = build_plant(values)
     trajectory = build_trajectory(values)
-    controllers = build_controllers(values)
+    controllers = build_controllers(values) if controller is None else None
+    limits = values['pid.effort_limit']
     dt = values['control_period']
     n_steps = step_count(values)
     states = np.empty((n_steps + 1, chain.state_size))
@@ -128,11 +137,16 @@ def run(values, progress=None, command_delay=0):
         states[k] = x
         # The same encoder values ChainOutputs reports (bit for bit), at a fraction of the cost.
         q, qd = chain.joint_angles(x)
-        q_des, qd_des, _ = trajectory.sample(t)
+        q_des, qd_des, qdd_des = trajectory.sample(t)
         measured.append((q, qd))
         # Before t = N·dt a delayed sensor still shows the initial state (k = 0).
         q_seen, qd_seen = measured[max(k - command_delay, 0)]
-        tau = control_efforts(controllers, q_des, qd_des, q_seen, qd_seen)
+        if controller is None:
+            tau = control_efforts(controllers, q_des, qd_des, q_seen, qd_seen)
+        else:
+            # The plant's saturation (commands.CommandGate), so the record is what it applies.
+            tau = [min(max(effort, -limit), limit) for effort, limit in
+                   zip(controller(t, q_seen, qd_seen, q_des, qd_des, qdd_des), limits)]
         rows.append((t, q, qd, tau, q_des, qd_des))
         if k < n_steps:
             x = integrator.step(x, tau, t, dt)
