@@ -84,7 +84,7 @@ class Encoder:
         return self._field('I')
 
     def string(self, text):
-        """Lay out a constant string (UTF-8, NUL-terminated, uint32 length with the NUL)."""
+        """Lay out a constant text: UTF-8, NUL-terminated, a uint32 length counting the NUL."""
         data = text.encode('utf-8') + b'\x00'
         self.constant(len(data))
         self._format.append(f'{len(data)}s')
