@@ -10,7 +10,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
   cat <<USAGE
 usage: ./launch.sh [--lockstep|--realtime|--free-running] [--duration S] [--params FILE]
-                   [--no-record] [--no-report] [--bag NAME]
+                   [--no-record] [--no-report] [--bag NAME] [--namespace NS]
   --lockstep     step when every PID answered the current step (default; deterministic)
   --realtime     lockstep paced by the wall clock (sim time falls behind when the node
                  set is late)
@@ -19,10 +19,13 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--duration S] [--para
   --params FILE  ROS parameter file (default: the installed config/params.yaml)
   --no-record    do not start the recorder (and write no report)
   --no-report    record, but do not write the figures and report.md
-  --bag NAME     bag directory name under bags/ (default: run_<date>_<time>)
+  --bag NAME     bag directory name under bags/ (default: run_<date>_<time>, then
+                 _<NS> with --namespace)
+  --namespace NS start every node in namespace /NS (-r __ns:=/NS): topics /NS/joint_states
+                 …, sim time on /NS/clock, so node sets of several arms share a domain
 USAGE
 }
-mode=lockstep duration='' params_file='' record=1 report=1 bag_name=''
+mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace=''
 while [ $# -gt 0 ]; do
   case "$1" in
     --realtime) mode=realtime ;;
@@ -33,6 +36,7 @@ while [ $# -gt 0 ]; do
     --no-record) record=0 ;;
     --no-report) report=0 ;;
     --bag) bag_name=${2:?--bag needs a name}; shift ;;
+    --namespace) namespace=${2:?--namespace needs a name}; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -46,7 +50,11 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-60}"
 # shellcheck disable=SC1091
 source scripts/env.sh
 
-run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)}
+# arm1, /arm1 and /arm1/ all name the namespace /arm1; a nested one a/b gives a bag name a_b.
+namespace=${namespace#/} namespace=${namespace%/}
+ns_args=()
+[ -n "$namespace" ] && ns_args=(-r "__ns:=/$namespace")
+run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)${namespace:+_${namespace//\//_}}}
 logs="log/runs/$run_id"
 mkdir -p "$logs" bags
 [ -n "$params_file" ] || params_file="$root/install/planar2dof_sim/share/planar2dof_sim/config/params.yaml"
@@ -100,7 +108,7 @@ trap 'stop_all; reap; exit 130' INT TERM
 if [ $record = 1 ]; then
   bag="bags/$run_id"
   [ -e "$bag" ] && { echo "launch.sh: $bag exists; choose another --bag" >&2; exit 2; }
-  start recorder recorder --ros-args -p "bag_path:=$root/$bag"
+  start recorder recorder --ros-args "${ns_args[@]}" -p "bag_path:=$root/$bag"
   for _ in $(seq 300); do
     grep -q 'recorder ready:' "$logs/recorder.log" 2>/dev/null && break
     kill -0 "${pids[recorder]}" 2>/dev/null || break
@@ -108,13 +116,13 @@ if [ $record = 1 ]; then
   done
   grep -q 'recorder ready:' "$logs/recorder.log" || { cat "$logs/recorder.log" >&2; stop_all; exit 1; }
 fi
-start trajectory trajectory --ros-args "${common[@]}"
+start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
 joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
 for j in $(seq "$joints"); do
-  start "pid_joint$j" pid --ros-args -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
+  start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
 done
-start plant plant --ros-args "${common[@]}"
-echo "launch.sh: $mode run '$run_id': plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
+start plant plant --ros-args "${ns_args[@]}" "${common[@]}"
+echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
 
 # tail ends with this shell (killed below, or SIGKILLed): --pid $$ rather than the plant's,
 # which its parent (this shell, or once it is gone the system's init) may reap only later;

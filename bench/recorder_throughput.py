@@ -161,7 +161,7 @@ def _run_publisher(rate, seconds, objects=False):
 
     rclpy.init()
     node = rclpy.create_node('throughput_publisher')
-    table = {topic.name: topic for topic in interface.all_topics(2)}
+    table = {interface.resolve(topic.name): topic for topic in interface.all_topics(2)}
     messages = _step_messages()
     publishers = {name: node.create_publisher(table[name].type, name, table[name].qos)
                   for name in RECORDED_TOPICS}

@@ -23,6 +23,13 @@ per topic and reason, never a crash. The joints come from the bag itself: the ru
 parameters (/run_parameters, latched) or, in a bag without them, the joint names most
 /joint_states messages carry.
 
+A bag stores fully qualified names, and a node set started in a namespace (``-r
+__ns:=/arm1``) publishes under it: its run is found by the namespace of the bag's
+run_parameters topic (else of its joint_states), and topics of other namespaces are not the
+run's. The reader keys what it returns by the interface's relative names (``joint_states``),
+whatever the namespace; :attr:`RunBag.namespace` and :meth:`RunBag.topic` give the names in
+the bag.
+
 A step the plant re-sends (after 0.25 s without an answer) is in the bag twice with the same
 stamp, and so are the answers to it. Such repeats are collapsed, the first kept, and counted
 too, so a reader sees one message per step and two recordings of one lockstep run compare
@@ -51,7 +58,9 @@ REPEATED_STAMP = 'repeated stamp, same values (a re-sent step; first kept)'
 REPEATED_OTHER = 'repeated stamp, other values (first kept)'
 REPEATED_PARAMETERS = 'repeated (the first is used)'
 
-_REACTION_TOPIC = re.compile(r'^/(joint\d+)/reaction$')
+_REACTION_TOPIC = re.compile(r'^(joint\d+)/reaction$')
+#: A fully qualified name: its namespace ('' for the root) and its relative name in it.
+_QUALIFIED = re.compile(r'^(?P<namespace>(?:/[^/]+)*?)/(?P<name>joint\d+/reaction|[^/]+)$')
 
 
 @dataclass(frozen=True)
@@ -168,6 +177,8 @@ class RunBag:
     """
     What :func:`read_run` read from a bag.
 
+    Topics are keyed by their relative names (``joint_states``), in every namespace.
+
     :ivar path: bag directory (absolute)
     :ivar values: validated flat parameters of the run
     :ivar parameter_note: why ``values`` may not be the run's own (None: they are)
@@ -177,8 +188,9 @@ class RunBag:
         stamp plus its time_from_start
     :ivar unusable: {topic: why its messages cannot be used}
     :ivar skipped: {(topic, reason): messages skipped}, in order of first occurrence
-    :ivar seen: every topic with messages in the bag
+    :ivar seen: every topic of the run's namespace with messages in the bag
     :ivar wall: first and last receive time of the /joint_states kept [s], or None
+    :ivar namespace: the run's namespace, '/' or e.g. '/arm1'
     """
 
     path: str
@@ -190,11 +202,16 @@ class RunBag:
     skipped: dict
     seen: set
     wall: object
+    namespace: str = '/'
+
+    def topic(self, name):
+        """Return the name in the bag of a relative topic name, e.g. /arm1/joint_states."""
+        return interface.resolve(name, self.namespace)
 
 
 def skipped_lines(run):
-    """Return one line per topic and reason: 'TOPIC: REASON: COUNT message(s)'."""
-    return [f'{topic}: {reason}: {count} message{"" if count == 1 else "s"}'
+    """Return one line per topic (as the bag names it) and reason: 'TOPIC: REASON: COUNT'."""
+    return [f'{run.topic(topic)}: {reason}: {count} message{"" if count == 1 else "s"}'
             for (topic, reason), count in run.skipped.items()]
 
 
@@ -287,21 +304,55 @@ def _joints(values, own, samples):
     return Counter(names for _, _, names, _, _ in samples).most_common(1)[0][0]
 
 
-def read_run(path):
+def _split(topic):
+    """Return (namespace or None when not fully qualified, relative name) of a topic name."""
+    match = _QUALIFIED.match(topic)
+    if match is None:
+        return None, topic
+    return match['namespace'] or '/', match['name']
+
+
+def _run_namespace(topics, namespace):
     """
-    Read a bag of the node set once; check, collapse and count its messages.
+    Return the run's namespace: ``namespace``, else the one of its run_parameters topic.
+
+    A bag without run_parameters (an older recording) is read by its joint_states; one
+    without either is the root namespace's.
+
+    :raises ValueError: no ``namespace`` given and the bag has those topics in several
+    """
+    if namespace is not None:
+        return '/' + namespace.strip('/') if namespace.strip('/') else '/'
+    for name in (interface.RUN_PARAMETERS.name, interface.JOINT_STATES.name):
+        found = sorted({space for space, relative in map(_split, topics) if relative == name})
+        if len(found) > 1:
+            raise ValueError(f'the bag holds the {name} of several namespaces '
+                             f'({", ".join(found)}): read one with namespace=')
+        if found:
+            return found[0]
+    return '/'
+
+
+def read_run(path, namespace=None):
+    """
+    Read a bag of the node set once; check, collapse and count the messages of its run.
 
     :param path: bag directory (rosbag2 layout, MCAP storage)
+    :param namespace: the run's namespace, e.g. '/arm1'; None: the namespace of the bag's
+        run_parameters (else joint_states) topic
     :return: :class:`RunBag`
     :raises OSError, ValueError, KeyError, mcap.exceptions.McapError: the bag cannot be read
+        (ValueError also: runs of several namespaces and no ``namespace``)
     """
     tally = _Tally()
-    samples, seen, parameters = {}, set(), None
+    samples, seen, parameters = {}, set(), {}
     specs = {}  # per topic: its _Spec, or None when not decoded
     for topic, type_name, log_time, data in read_bag(path):
         if topic not in specs:
             seen.add(topic)
-            specs[topic] = _PARAMETERS if topic == interface.RUN_PARAMETERS.name else _spec(topic)
+            relative = _split(topic)[1]
+            specs[topic] = (_PARAMETERS if relative == interface.RUN_PARAMETERS.name
+                            else _spec(relative))
         spec = specs[topic]
         if spec is None:
             continue
@@ -314,15 +365,23 @@ def read_run(path):
             tally.add(topic, UNDECODABLE)
             continue
         if spec is _PARAMETERS:
-            if parameters is None:
-                parameters = msg.data
+            if topic not in parameters:
+                parameters[topic] = msg.data
             else:
                 tally.add(topic, REPEATED_PARAMETERS)
             continue
         stamp, names, values, *offsets = spec.extract(msg)
         samples.setdefault(topic, []).append(
             (log_time, stamp, names, values, offsets[0] if offsets else None))
-    values, note, own = run_parameters(parameters)
+    # From here on the run's own topics only, by their relative names.
+    namespace = _run_namespace(seen, namespace)
+    in_run = {topic: relative for topic in seen
+              for space, relative in [_split(topic)] if space == namespace}
+    samples = {in_run[topic]: rows for topic, rows in samples.items() if topic in in_run}
+    tally.counts = {(in_run[topic], reason): count
+                    for (topic, reason), count in tally.counts.items() if topic in in_run}
+    values, note, own = run_parameters(
+        parameters.get(interface.resolve(interface.RUN_PARAMETERS.name, namespace)))
     joints = _joints(values, own, samples.get(interface.JOINT_STATES.name))
     if not own and len(joints) != len(values['link.mass']):
         note += f"; the bag's /joint_states name {len(joints)} joints"
@@ -332,7 +391,7 @@ def read_run(path):
                 interface.EFFORT_COMMANDS.name):
             unusable[topic] = 'has no message of the shape the node set gives it'
     return RunBag(os.path.abspath(path), values, note, joints, streams, unusable,
-                  tally.counts, seen, wall)
+                  tally.counts, set(in_run.values()), wall, namespace)
 
 
 def _streams(samples, joints, tally):

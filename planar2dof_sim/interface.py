@@ -15,7 +15,11 @@
 """
 The ROS interface in one place: topic names, types and QoS, and sim-time helpers.
 
-Every node, the recorder and the README use this table, so a topic is named once.
+Every node, the recorder and the README use this table, so a topic is named once. The names
+are relative: a node resolves them in its namespace (``joint_states`` is /joint_states by
+default, /arm1/joint_states under ``--ros-args -r __ns:=/arm1``), so one node set per
+namespace shares a domain with others. /clock too: each set's plant publishes its own
+``<namespace>/clock``; the nodes never read a ROS clock (they work from message stamps).
 """
 
 from dataclasses import dataclass
@@ -79,49 +83,53 @@ class Topic:
 
 PER_STEP = 'once per control step (1 kHz of sim time by default)'
 
-CLOCK = Topic('/clock', Clock, STREAM_QOS, 'plant', PER_STEP, 'simulation time')
+CLOCK = Topic('clock', Clock, STREAM_QOS, 'plant', PER_STEP, 'simulation time')
 JOINT_STATES = Topic(
-    '/joint_states', JointState, STREAM_QOS, 'plant', PER_STEP,
+    'joint_states', JointState, STREAM_QOS, 'plant', PER_STEP,
     'joint1…N: position [rad], velocity [rad/s], effort = torque applied [N·m]; stamp = sim time')
 EFFORT_COMMANDS = Topic(
-    '/effort_commands', JointState, STREAM_QOS, 'pid', PER_STEP,
+    'effort_commands', JointState, STREAM_QOS, 'pid', PER_STEP,
     'one joint per message: name [jointN], effort [N·m]; stamp = stamp of the state it answers')
 SETPOINT = Topic(
-    '/setpoint', JointTrajectory, STREAM_QOS, 'trajectory',
+    'setpoint', JointTrajectory, STREAM_QOS, 'trajectory',
     'once per trajectory.setpoint_window control steps (10 Hz of sim time by default)',
     'a window of points, one per control step: positions [rad], velocities [rad/s], '
     'accelerations [rad/s²] at header.stamp + time_from_start')
-PLAN = Topic('/planned_trajectory', JointTrajectory, LATCHED_QOS, 'trajectory', 'once, latched',
+PLAN = Topic('planned_trajectory', JointTrajectory, LATCHED_QOS, 'trajectory', 'once, latched',
              'the whole plan sampled every 10 ms, time_from_start from t = 0')
-LINK_POSES = Topic('/link_poses', PoseArray, STREAM_QOS, 'plant', PER_STEP,
+LINK_POSES = Topic('link_poses', PoseArray, STREAM_QOS, 'plant', PER_STEP,
                    'centre-of-mass pose of each link, frame world [m]')
-LINK_MOMENTA = Topic('/link_momenta', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
+LINK_MOMENTA = Topic('link_momenta', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
                      'translational momentum of each link, world frame, rows (px, py, pz) '
                      '[kg·m/s]')
-END_EFFECTOR = Topic('/end_effector', PointStamped, STREAM_QOS, 'plant', PER_STEP,
+END_EFFECTOR = Topic('end_effector', PointStamped, STREAM_QOS, 'plant', PER_STEP,
                      'tip of the last link, frame world [m]')
-ENERGY = Topic('/energy', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
+ENERGY = Topic('energy', Float64MultiArray, STREAM_QOS, 'plant', PER_STEP,
                'energy balance: ' + ', '.join(f'{name} [{unit}]'
                                               for name, unit in ENERGY_UNITS.items()))
-MARKERS = Topic('/visualization_markers', MarkerArray, STREAM_QOS, 'plant',
+MARKERS = Topic('visualization_markers', MarkerArray, STREAM_QOS, 'plant',
                 'every plant.marker_period of sim time (50 Hz by default)',
                 'links as cylinders, joints as spheres, end-effector trail; frame world [m]')
-RUN_COMPLETE = Topic('/run_complete', Bool, LATCHED_QOS, 'plant', 'once, latched',
+RUN_COMPLETE = Topic('run_complete', Bool, LATCHED_QOS, 'plant', 'once, latched',
                      'true when run_duration is reached')
-RUN_PARAMETERS = Topic('/run_parameters', String, LATCHED_QOS, 'plant', 'once, latched',
+RUN_PARAMETERS = Topic('run_parameters', String, LATCHED_QOS, 'plant', 'once, latched',
                        'every parameter of the run as a ROS parameter file (YAML)')
-DIAGNOSTICS = Topic('/diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
+ROBOT_DESCRIPTION = Topic('robot_description', String, LATCHED_QOS, 'plant',
+                          'once at start, latched',
+                          "URDF of the run's parameters: link sizes [m], masses [kg], inertias "
+                          '[kg·m²], joints joint1…N revolute about z')
+DIAGNOSTICS = Topic('diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on events',
                     'warnings and errors (rejected commands, timeouts, failures)')
 #: Not recorded (the recorder's own feedback): the plant waits for a recorder this far
 #: behind, see plant_node.
-RECORDER_PROGRESS = Topic('/recorder/progress', Clock, LATCHED_QOS, 'recorder',
+RECORDER_PROGRESS = Topic('recorder/progress', Clock, LATCHED_QOS, 'recorder',
                           'every 20 ms of wall time while it records',
                           'stamp of the newest /clock message written to the bag')
 
 
 def reaction_topic(joint_name):
     """Return the reaction-wrench topic of one joint (force and torque on its child)."""
-    return Topic(f'/{joint_name}/reaction', WrenchStamped, STREAM_QOS, 'plant', PER_STEP,
+    return Topic(f'{joint_name}/reaction', WrenchStamped, STREAM_QOS, 'plant', PER_STEP,
                  f'wrench of {joint_name} on its child link, frame {joint_name} [N, N·m]')
 
 
@@ -134,7 +142,27 @@ def all_topics(n_joints):
     """Return every topic of a run with ``n_joints`` joints, in README order."""
     return [CLOCK, JOINT_STATES, EFFORT_COMMANDS, SETPOINT, PLAN, LINK_POSES, LINK_MOMENTA,
             END_EFFECTOR, ENERGY, MARKERS] + [reaction_topic(j) for j in joint_names(n_joints)] + [
-            RUN_COMPLETE, RUN_PARAMETERS, DIAGNOSTICS]
+            RUN_COMPLETE, RUN_PARAMETERS, ROBOT_DESCRIPTION, DIAGNOSTICS]
+
+
+def resolve(name, namespace='/'):
+    """
+    Return the fully qualified name of a relative topic name in a namespace.
+
+    ``resolve('joint_states')`` is /joint_states, ``resolve('joint_states', '/arm1')``
+    /arm1/joint_states: what a node in that namespace publishes and a bag of it holds.
+    """
+    return f'{namespace.rstrip("/")}/{name}'
+
+
+def diagnostic_name(namespace, name):
+    """
+    Return a DiagnosticStatus name, led by the node set's namespace outside the root.
+
+    ``plant: timing`` in /, ``arm1/plant: timing`` in /arm1: statuses of several arms
+    relayed to one /diagnostics stay apart in an aggregator.
+    """
+    return name if namespace == '/' else f'{namespace.strip("/")}/{name}'
 
 
 def step_stamp(step, control_period):

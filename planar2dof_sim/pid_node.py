@@ -122,8 +122,10 @@ class JointPid(Node):
                 else 'no valid setpoint yet')
         message = f'{self.bad_setpoints} malformed or non-finite setpoint(s); {held}'
         self.get_logger().warning(f'pid {self.joint}: {message}')
-        status = DiagnosticStatus(level=DiagnosticStatus.WARN, name=f'pid {self.joint}',
-                                  message=message, hardware_id='planar2dof_sim',
+        status = DiagnosticStatus(level=DiagnosticStatus.WARN, message=message,
+                                  name=interface.diagnostic_name(self.get_namespace(),
+                                                                 f'pid {self.joint}'),
+                                  hardware_id='planar2dof_sim',
                                   values=[KeyValue(key='bad_setpoints',
                                                    value=str(self.bad_setpoints))])
         self._diagnostics.publish(DiagnosticArray(status=[status]))

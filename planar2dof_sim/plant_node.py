@@ -56,6 +56,7 @@ from .markers import ArmMarkers
 from .node_main import bounded_spin, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters
+from .urdf import urdf_text
 
 #: Words before the achieved step rate in the run-complete line (benchmarks read it).
 STEPS_PER_SECOND = 'control steps per wall-clock second'
@@ -120,6 +121,10 @@ class Plant(Node):
                 topic.type, topic.name, topic.qos, event_callbacks=PublisherEventCallbacks(
                     matched=lambda info, name=topic.name: self._on_matched(name, info)))
             for topic in own_topics}
+        self._reaction_names = [interface.reaction_topic(name).name for name in self.joint_names]
+        # The device's description, latched from the start: a viewer needs no run to see it.
+        self._topic_publishers[interface.ROBOT_DESCRIPTION.name].publish(
+            String(data=urdf_text(self.values)))
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
         # The newest step the recorder wrote, and when it last moved (wall time [s]).
@@ -176,7 +181,8 @@ class Plant(Node):
         return [interface.CLOCK, interface.JOINT_STATES, interface.LINK_POSES,
                 interface.LINK_MOMENTA, interface.END_EFFECTOR, interface.ENERGY,
                 interface.MARKERS,
-                interface.RUN_COMPLETE, interface.RUN_PARAMETERS, interface.DIAGNOSTICS] + [
+                interface.RUN_COMPLETE, interface.RUN_PARAMETERS, interface.ROBOT_DESCRIPTION,
+                interface.DIAGNOSTICS] + [
             interface.reaction_topic(name) for name in self.joint_names]
 
     def _required_subscribers(self, topic_name):
@@ -187,7 +193,7 @@ class Plant(Node):
         if topic_name == interface.CLOCK.name:
             return controllers + recorder
         if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
-                          interface.DIAGNOSTICS.name):
+                          interface.ROBOT_DESCRIPTION.name, interface.DIAGNOSTICS.name):
             return 0  # latched, or nothing a run waits for
         return recorder
 
@@ -398,7 +404,9 @@ class Plant(Node):
         self._diagnose(DiagnosticStatus.WARN, 'effort commands', message, counts)
 
     def _diagnose(self, level, what, message, values=None):
-        status = DiagnosticStatus(level=level, name=f'plant: {what}', message=message,
+        status = DiagnosticStatus(level=level, message=message,
+                                  name=interface.diagnostic_name(self.get_namespace(),
+                                                                 f'plant: {what}'),
                                   hardware_id='planar2dof_sim',
                                   values=[KeyValue(key=k, value=str(v))
                                           for k, v in (values or {}).items()])
@@ -465,9 +473,10 @@ class Plant(Node):
         if publisher := self._listened(interface.ENERGY.name):
             energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
             publisher.publish(_matrix(np.array([energy]), ('sample', 'value')))
-        for name, force, torque in zip(self.joint_names, out.reaction_forces.tolist(),
-                                       out.reaction_torques.tolist()):
-            if publisher := self._listened(f'/{name}/reaction'):
+        for name, topic_name, force, torque in zip(
+                self.joint_names, self._reaction_names, out.reaction_forces.tolist(),
+                out.reaction_torques.tolist()):
+            if publisher := self._listened(topic_name):
                 wrench = WrenchStamped()
                 wrench.header.stamp, wrench.header.frame_id = stamp, name
                 (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force

@@ -139,10 +139,12 @@ class Recorder(Node):
     Parameters (all read-only):
 
     - ``bag_path`` (string, required): bag directory to create; it must not exist.
-    - ``topics`` (string array): topics to record, each in the interface table; default:
-      every topic of a run with ``n_joints`` joints.
+    - ``topics`` (string array): topics to record, each a relative name of the interface
+      table, subscribed in the recorder's namespace and stored in the bag under its fully
+      qualified name (``joint_states`` is /arm1/joint_states under ``-r __ns:=/arm1``, as
+      ``ros2 bag record`` names it); default: every topic of a run with ``n_joints`` joints.
     - ``n_joints`` (int >= 1, default 2): number of joints, which decides the per-joint
-      topics (``/jointN/reaction``) the table holds.
+      topics (``jointN/reaction``) the table holds.
     - ``chunk_size`` (int, 4096 … 1e9 bytes, default 1048576): MCAP chunk size.
     - ``compression`` ('zstd', 'lz4' or 'none', default 'zstd'): chunk compression.
     - ``flush_interval`` (float, 0.01 … 3600 s of wall time, default 0.5): the chunk being
@@ -163,8 +165,9 @@ class Recorder(Node):
         super().__init__('recorder', **kwargs)
         self._bag = None
         self._closed = False
-        self._recorded = {}  # name: (topic, subscription), in parameter order
-        self._newest_clock = None  # CDR bytes of the newest /clock message written
+        self._recorded = {}  # fully qualified name: (topic, subscription), in parameter order
+        self._clock_name = self.resolve_topic_name(interface.CLOCK.name)
+        self._newest_clock = None  # CDR bytes of the newest clock message written
         self._progress_sent = None
         try:
             self._start()
@@ -193,16 +196,21 @@ class Recorder(Node):
         if not _is_int(n_joints) or n_joints < 1:
             raise _refuse('n_joints', n_joints, _is_int(n_joints), 'an integer >= 1')
         table = {topic.name: topic for topic in interface.all_topics(n_joints)}
+        # A name as resolved in this namespace (/joint_states, /arm1/joint_states) is the same
+        # topic, as ros2 bag record takes it.
+        resolved = {self.resolve_topic_name(name): name for name in table}
         names = self._declare('topics', list(table), 'topics to record (default: all)',
-                              'names from the interface table: ' + ', '.join(table))
+                              'relative names from the interface table: ' + ', '.join(table))
         is_list = isinstance(names, list) and all(isinstance(name, str) for name in names)
         if not is_list or not names:
             raise _refuse('topics', names, is_list,
                           'a non-empty list of topic names from: ' + ', '.join(table))
+        names = [resolved.get(name, name) for name in names]
         for name in names:
             if name not in table:
                 raise ParameterError(f'topics: unknown topic {name!r}; known topics (with '
-                                     f'n_joints = {n_joints}): ' + ', '.join(table))
+                                     f'n_joints = {n_joints}), relative or as resolved here: '
+                                     + ', '.join(resolved))
             if names.count(name) > 1:
                 raise ParameterError(f'topics: {name!r} is listed {names.count(name)} times; '
                                      'list each topic once')
@@ -256,16 +264,16 @@ class Recorder(Node):
                                      'overwrite it: give a new directory') from None
             raise ParameterError(f'bag_path = {bag_path!r} cannot be created: {error}') from None
         for topic in topics:
-            self._bag.add_topic(topic.name, topic.type_name,
-                                bag.QosDescription.from_rclpy(topic.qos))
+            name = self.resolve_topic_name(topic.name)
+            self._bag.add_topic(name, topic.type_name, bag.QosDescription.from_rclpy(topic.qos))
             subscription = self.create_subscription(
-                topic.type, topic.name, functools.partial(self._receive, topic.name),
+                topic.type, topic.name, functools.partial(self._receive, name),
                 self._subscription_qos(topic.qos), raw=True)
-            self._recorded[topic.name] = (topic, subscription)
+            self._recorded[name] = (topic, subscription)
         # Wall time, also when the node runs on sim time: the bound is on what a crash loses.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_interval, self._bag.flush, clock=steady)
-        if interface.CLOCK.name in self._recorded:
+        if self._clock_name in self._recorded:
             self._progress = self.create_publisher(interface.RECORDER_PROGRESS.type,
                                                    interface.RECORDER_PROGRESS.name,
                                                    interface.RECORDER_PROGRESS.qos)
@@ -295,12 +303,12 @@ class Recorder(Node):
         publisher flat out, this kept 46 to 62 % of the messages instead of 9 to 14 %.
         """
         self._write(topic, cdr_bytes)
-        self._take_pending(*self._recorded[topic])
+        self._take_pending(topic, self._recorded[topic][1])
 
     def _write(self, topic, cdr_bytes):
         now_ns = time.time_ns()
         self._bag.write(topic, cdr_bytes, now_ns, now_ns)
-        if topic == interface.CLOCK.name:
+        if topic == self._clock_name:
             self._newest_clock = cdr_bytes
 
     def _publish_progress(self):
@@ -314,7 +322,7 @@ class Recorder(Node):
         """Return {topic: messages written so far}, topics in parameter order."""
         return {name: self._bag.message_count(name) for name in self._recorded}
 
-    def _take_pending(self, topic, subscription):
+    def _take_pending(self, name, subscription):
         """
         Write what a subscription holds but the executor has not taken yet.
 
@@ -326,7 +334,7 @@ class Recorder(Node):
                 taken = subscription.handle.take_message(subscription.msg_type, True)
                 if taken is None:
                     break
-                self._write(topic.name, taken[0])
+                self._write(name, taken[0])
 
     def _drain(self):
         """
@@ -335,14 +343,14 @@ class Recorder(Node):
         A signal stops the executor at once; messages DDS had already delivered (and
         acknowledged) to this node would be lost with the node.
         """
-        for topic, subscription in self._recorded.values():
+        for name, (_, subscription) in self._recorded.items():
             try:
-                self._take_pending(topic, subscription)
+                self._take_pending(name, subscription)
             except RuntimeError as error:
                 # rclpy's InvalidHandle and RCLError: the bag is closed regardless, so what
                 # was recorded stays readable.
                 self.get_logger().warning(f'could not take pending messages of '
-                                          f'{topic.name}: {error}')
+                                          f'{name}: {error}')
 
     def close(self):
         """

@@ -81,6 +81,8 @@ class RunData:
     :ivar unusable: {topic: reason} of topics present but not usable
     :ivar seen: every topic with messages in the bag
     :ivar skipped: {(topic, reason): count} of the messages the bag reader left out
+    :ivar namespace: the run's namespace ('/' or e.g. '/arm1'); topics above are keyed by
+        their relative names, :meth:`topic` gives the names in the bag
     """
 
     path: str
@@ -91,6 +93,11 @@ class RunData:
     unusable: dict
     seen: set
     skipped: dict
+    namespace: str = '/'
+
+    def topic(self, name):
+        """Return the name in the bag of a relative topic name, e.g. /arm1/joint_states."""
+        return interface.resolve(name, self.namespace)
 
     def available(self, topic):
         """Return whether the data of ``topic`` is there to plot."""
@@ -105,7 +112,7 @@ class RunData:
         if topic in self.unusable:
             return self.unusable[topic]
         if topic == interface.SETPOINT.name and topic in self.seen:
-            return f'has no stamp in common with {interface.JOINT_STATES.name}'
+            return f'has no stamp in common with {self.topic(interface.JOINT_STATES.name)}'
         return 'not in the bag'
 
     @property
@@ -142,7 +149,7 @@ def load_data(path):
     except LookupError:
         run = None
     return RunData(bag.path, bag.values, bag.parameter_note, run, bag.streams, bag.unusable,
-                   bag.seen, bag.skipped)
+                   bag.seen, bag.skipped, bag.namespace)
 
 
 # --- geometry ---------------------------------------------------------------------------
@@ -169,7 +176,7 @@ def arm_points(data):
         half = np.array([data.lengths[k] / 2.0, 0.0, 0.0])
         ends.append(Rotation.from_quat(poses[:, k, 3:]).apply(half))
     points = [poses[:, 0, :3] - ends[0]] + [poses[:, k, :3] + ends[k] for k in range(len(ends))]
-    return stream.t, np.stack(points, axis=1)[:, :, :2], '/link_poses'
+    return stream.t, np.stack(points, axis=1)[:, :, :2], data.topic(interface.LINK_POSES.name)
 
 
 def arm_limits(points, margin=0.02):
@@ -627,7 +634,7 @@ def run_section(data):
     """Return the run metadata lines of report.md."""
     v = data.values
     lines = ['## Run', '', '| item | value |', '|---|---|', f'| bag | `{data.path}` |',
-             f'| plant mode | {v["plant.mode"]} |',
+             f'| namespace | `{data.namespace}` |', f'| plant mode | {v["plant.mode"]} |',
              f'| control period | {v["control_period"] * 1e3:g} ms |',
              f'| integrator | {v["integrator.method"]} (rtol {v["integrator.rtol"]:g}, '
              f'atol {v["integrator.atol"]:g}) |',
@@ -641,7 +648,8 @@ def run_section(data):
         lines.append(f'| recorded sim time | {simulated:.3f} s ({len(data.run["t"])} steps) |')
         if wall > 0:
             lines.append(f'| real-time factor | {simulated / wall:.3f} (sim time / wall time '
-                         f'between the first and last {_JS} receive times, {wall:.2f} s) |')
+                         f'between the first and last {data.topic(_JS)} receive times, '
+                         f'{wall:.2f} s) |')
     lines += ['', '| joint | ' + ' | '.join(f'{name} [{spec.unit}]' if spec.unit else name
                                             for name, spec in GAIN_FIELDS.items()) + ' |',
               '|---' * (len(GAIN_FIELDS) + 1) + '|']
@@ -720,7 +728,8 @@ def figures_section(written):
 
 def skipped_lines(skipped, data):
     """Return one line per missing topic naming it and the outputs skipped for it."""
-    return [f'{topic} {data.reason(topic)}: {", ".join(o.name for o in items)} skipped'
+    return [f'{data.topic(topic)} {data.reason(topic)}: {", ".join(o.name for o in items)} '
+            'skipped'
             for topic, items in skipped.items()]
 
 
@@ -731,7 +740,7 @@ def skipped_messages_section(data):
             'publisher, e.g. `ros2 topic pub`) and repeats of a stamp (a step the plant '
             're-sent, and the answers to it) are left out of the tables and figures above.',
             '', '| topic | reason | messages |', '|---|---|---|'] + [
-        f'| {topic} | {reason} | {count} |'
+        f'| {data.topic(topic)} | {reason} | {count} |'
         for (topic, reason), count in data.skipped.items()] + ['']
 
 

@@ -45,8 +45,8 @@ def run_arrays(bag):
     """
     states = bag.streams.get(interface.JOINT_STATES.name)
     if states is None:
-        raise LookupError(f'the bag {bag.path} has no usable {interface.JOINT_STATES.name} '
-                          'messages')
+        raise LookupError(f'the bag {bag.path} has no usable '
+                          f'{bag.topic(interface.JOINT_STATES.name)} messages')
     setpoints = bag.streams.get(interface.SETPOINT.name)
     common = np.intersect1d(states.stamps, setpoints.stamps if setpoints else [])
     in_states = np.searchsorted(states.stamps, common)

@@ -56,9 +56,11 @@ def urdf_text(values=None):
     """
     Return the URDF of the arm as XML text.
 
-    :param values: validated flat parameters (default: the schema defaults)
+    :param values: validated flat parameters (default: the schema defaults); the plant
+        publishes the URDF of its run's on robot_description
     """
-    values = values or params.load()
+    defaults = values is None
+    values = params.load() if defaults else values
     robot = ElementTree.Element('robot', name='planar2dof')
     ElementTree.SubElement(robot, 'link', name='world')
     parent, offset = 'world', 0.0
@@ -82,9 +84,10 @@ def urdf_text(values=None):
     ElementTree.SubElement(tool, 'child', link='tool0')
     _origin(tool, (offset, 0.0, 0.0))
     ElementTree.indent(robot)
-    return ('<?xml version="1.0"?>\n<!-- Written by `python -m planar2dof_sim.urdf` from '
-            'the parameter defaults. -->\n' + ElementTree.tostring(robot, encoding='unicode')
-            + '\n')
+    source = ('`python -m planar2dof_sim.urdf` from the parameter defaults' if defaults
+              else "planar2dof_sim.urdf from the run's parameters")
+    return (f'<?xml version="1.0"?>\n<!-- Written by {source}. -->\n'
+            + ElementTree.tostring(robot, encoding='unicode') + '\n')
 
 
 if __name__ == '__main__':

@@ -89,7 +89,7 @@ def start_pid(j, common, env, logs, name=None):
 
 
 def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True,
-                 controllers=None):
+                 controllers=None, namespace=None):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
@@ -101,18 +101,21 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
         returned does not exist otherwise
     :param controllers: callable(common, env, logs) that starts the controllers in place of
         the two PIDs and returns them as {name: process} (a user's node); None: the PIDs
+    :param namespace: namespace of every node, recorder included (``-r __ns:=/NS``, in
+        ``common``); None: the root namespace
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
     logs.mkdir()
     env = node_environment(domain_id)
-    common = ['-p', 'plant.mode:=lockstep', '-p', 'plant.wait_for_controllers:=true',
-              '-p', f'run_duration:={RUN_DURATION}', '-p',
-              f'wait_for_recorder:={str(record).lower()}'] + list(extra)
+    moved = ['-r', f'__ns:=/{namespace.strip("/")}'] if namespace else []
+    common = moved + ['-p', 'plant.mode:=lockstep', '-p', 'plant.wait_for_controllers:=true',
+                      '-p', f'run_duration:={RUN_DURATION}', '-p',
+                      f'wait_for_recorder:={str(record).lower()}'] + list(extra)
     processes = {}
     if record:
-        processes['recorder'] = start('recorder', ['recorder', '--ros-args', '-p',
-                                                   f'bag_path:={bag}'], env, logs)
+        processes['recorder'] = start('recorder', ['recorder', '--ros-args'] + moved + [
+            '-p', f'bag_path:={bag}'], env, logs)
     try:
         if record:
             wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])

@@ -42,9 +42,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-#: The plant's per-step topics of a 2-joint run that the reader decodes.
+#: The plant's per-step topics of a 2-joint run that the reader decodes, as a root-namespace
+#: bag names them; the reader keys them by their relative names (READ_TOPICS).
 PLANT_TOPICS = ('/joint_states', '/link_poses', '/link_momenta', '/end_effector', '/energy',
                 '/joint1/reaction', '/joint2/reaction')
+READ_TOPICS = tuple(topic.lstrip('/') for topic in PLANT_TOPICS)
 TYPES = {JointState: 'sensor_msgs/msg/JointState', String: 'std_msgs/msg/String',
          JointTrajectory: 'trajectory_msgs/msg/JointTrajectory',
          PointStamped: 'geometry_msgs/msg/PointStamped',
@@ -105,9 +107,9 @@ def foreign_messages(run_bag):
     The stamps are those of steps of the run, so only their shape tells them apart.
     """
     nan, inf = math.nan, math.inf
-    step = int(run_bag.streams['/joint_states'].stamps[10])
+    step = int(run_bag.streams['joint_states'].stamps[10])
     both = ['joint1', 'joint2']
-    plant = run_bag.streams['/joint_states'].rows[10]
+    plant = run_bag.streams['joint_states'].rows[10]
     other = plant + 1.0
     messages = [
         ('/effort_commands', JointState(name=both, effort=[1e9, -1e9])),
@@ -178,6 +180,11 @@ def adversarial_copy(source, path):
     return expected
 
 
+def as_read(expected):
+    """Return {(topic, reason): count} of a root-namespace bag keyed as the reader keys it."""
+    return {(topic.lstrip('/'), reason): count for (topic, reason), count in expected.items()}
+
+
 def run_main(main, *argv):
     """Run a main() in this process; return (exit status, stdout, stderr)."""
     out, err = io.StringIO(), io.StringIO()
@@ -205,8 +212,8 @@ def test_foreign_messages_are_skipped_and_counted(lockstep_runs, tmp_path):
     source = lockstep_runs[0][0]
     expected = adversarial_copy(source, tmp_path / 'adversarial')
     clean, dirty = (bag_reader.read_run(path) for path in (source, tmp_path / 'adversarial'))
-    assert Counter(dirty.skipped) == Counter(clean.skipped) + Counter(expected)
-    assert set(dirty.streams) == set(clean.streams) >= set(PLANT_TOPICS) | {'/setpoint'}
+    assert Counter(dirty.skipped) == Counter(clean.skipped) + Counter(as_read(expected))
+    assert set(dirty.streams) == set(clean.streams) >= set(READ_TOPICS) | {'setpoint'}
     assert_same_streams(clean, dirty, dirty.streams)
     assert dirty.unusable == clean.unusable == {}
     assert dirty.joints == ('joint1', 'joint2')
@@ -226,8 +233,9 @@ def test_report_of_a_bag_with_foreign_messages(lockstep_runs, tmp_path):
     for heading in ('Table 3', 'Tracking error', 'Energy balance', 'Figures'):
         assert section(markdown, heading) == section(clean, heading), heading
     table = section(markdown, 'Messages skipped')
-    for (topic, reason), count in bag_reader.read_run(adversarial).skipped.items():
-        assert f'| {topic} | {reason} | {count} |' in table
+    run = bag_reader.read_run(adversarial)
+    for (topic, reason), count in run.skipped.items():
+        assert f'| {run.topic(topic)} | {reason} | {count} |' in table
     for topic, reason in expected:
         assert f'| {topic} | {reason} |' in table
         assert f'report: skipped {topic}: {reason}:' in stderr
@@ -306,11 +314,11 @@ def test_three_joint_bag(tmp_path, with_parameters):
     expected = three_joint_bag(bag, values, record, with_parameters)
     run = bag_reader.read_run(bag)
     assert run.joints == ('joint1', 'joint2', 'joint3')
-    assert run.skipped == expected
-    states = run.streams['/joint_states']
+    assert run.skipped == as_read(expected)
+    states = run.streams['joint_states']
     assert np.array_equal(states.stamps, np.round(record.t * 1e9).astype(np.int64))
     assert np.array_equal(states.rows[:, 0], record.q)  # one row per step, the first kept
-    assert np.array_equal(run.streams['/setpoint'].rows[:, 0], record.q_des)
+    assert np.array_equal(run.streams['setpoint'].rows[:, 0], record.q_des)
     assert (run.parameter_note is None) == with_parameters
     parameter_file = tmp_path / 'params.yaml'
     parameter_file.write_text(params.ros_parameter_file(values), encoding='utf-8')
@@ -347,8 +355,9 @@ def flood(domain_id, stop_event, sent):
         (interface.SETPOINT, [setpoint(['joint1'], [math.inf], [0.0], [0.0]),
                               setpoint(both, [math.nan, 0.0], [0.0] * 2, [0.0] * 2)]),
     ]
-    publishers = [(topic.name, node.create_publisher(topic.type, topic.name, topic.qos),
-                   messages) for topic, messages in topics]
+    publishers = [(interface.resolve(topic.name),
+                   node.create_publisher(topic.type, topic.name, topic.qos), messages)
+                  for topic, messages in topics]
     try:
         while not stop_event.is_set():
             for name, publisher, messages in publishers:
@@ -382,11 +391,11 @@ def test_flooded_run_gives_a_complete_report(tmp_path):
     counts = bag_message_counts(bag)
     for topic in ('/effort_commands', '/setpoint'):
         foreign = sum(n for (name, reason), n in run.skipped.items()
-                      if name == topic and reason != bag_reader.REPEATED_STAMP)
+                      if run.topic(name) == topic and reason != bag_reader.REPEATED_STAMP)
         # Not every message sent is in the bag: some left before the recorder matched.
         assert 0 < foreign <= min(sent[topic], counts[topic]), (topic, run.skipped)
     steps = round(FLOOD_DURATION / run.values['control_period']) + 1
-    assert len(run.streams['/joint_states'].stamps) == steps
+    assert len(run.streams['joint_states'].stamps) == steps
     status, _stdout, stderr = run_main(report.main, bag, '--out', tmp_path / 'out')
     assert status == 0, stderr
     markdown = (tmp_path / 'out' / 'report.md').read_text(encoding='utf-8')
@@ -404,11 +413,11 @@ def test_two_recordings_of_one_run_are_equal_message_for_message(lockstep_runs):
     """Prove two lockstep bags of one run read equal on the plant topics and the setpoints."""
     first, second = (bag_reader.read_run(bag) for bag, _codes, _logs in lockstep_runs)
     assert set(first.streams) == set(second.streams)
-    assert_same_streams(first, second, PLANT_TOPICS)
+    assert_same_streams(first, second, READ_TOPICS)
     # The windows of 100 and of 7 steps reach past the run's end by different amounts.
     first_run, second_run = (run_summary.run_arrays(run) for run in (first, second))
     assert np.array_equal(first_run['t_matched'], first_run['t'])
     for key in ('t_matched', 'q_des'):
         assert np.array_equal(first_run[key], second_run[key]), key
     steps = round(RUN_DURATION / first.values['control_period']) + 1
-    assert len(first.streams['/joint_states'].stamps) == steps
+    assert len(first.streams['joint_states'].stamps) == steps

@@ -22,9 +22,10 @@ README = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
 
 
 def test_every_topic_is_in_the_readme_table():
-    """Prove each topic of the interface table has a README row with its type."""
+    """Prove each topic of the interface table has a README row (root namespace) and type."""
     for topic in interface.all_topics(2):
-        assert f'| `{topic.name}` | `{topic.type_name}` |' in README, topic.name
+        name = interface.resolve(topic.name)
+        assert f'| `{name}` | `{topic.type_name}` |' in README, name
 
 
 def test_every_parameter_is_in_the_readme():

@@ -41,6 +41,8 @@ FLOOD_RATE = 3000  # bad commands per second of wall time
 #: [s] of sim time of the flooded run: at a real-time factor above 1 it must outlast the
 #: flooder's own discovery (up to a few seconds) by several seconds of flooding.
 FLOOD_DURATION = 8.0
+#: The diagnostics topic as a bag of the root namespace names it.
+DIAGNOSTICS = interface.resolve(interface.DIAGNOSTICS.name)
 
 
 def flood(domain_id, stop_event, sent):
@@ -99,7 +101,7 @@ def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
     plant_log = (logs / 'plant.log').read_text()
     assert 'rejected effort commands: malformed' in plant_log
     messages, _times, _connections = read_with_rosbags(bag)
-    reports = [s for array in messages[interface.DIAGNOSTICS.name] for s in array.status
+    reports = [s for array in messages[DIAGNOSTICS] for s in array.status
                if s.name == 'plant: effort commands']
     assert reports, 'no diagnostics report of the rejected commands'
     counts = {kv.key: int(kv.value) for kv in reports[-1].values}
@@ -148,7 +150,7 @@ def test_killed_pid_is_reported_and_a_restart_resumes(tmp_path, mode, domain_id,
     assert 'commands from joint2 resumed' in plant_log
     assert codes['plant'] == 0 and 'run complete' in plant_log
     messages, _times, _connections = read_with_rosbags(bag)
-    watchdog = [s for array in messages[interface.DIAGNOSTICS.name] for s in array.status
+    watchdog = [s for array in messages[DIAGNOSTICS] for s in array.status
                 if s.name == 'plant: command watchdog']
     # ERROR naming joint2 first; OK once it resumed. (Realtime under load may report other
     # joints late in between: a PID starting up competes for the 2 CPUs.)
@@ -168,7 +170,7 @@ def test_non_finite_model_stops_the_plant_without_publishing_nan(tmp_path, relia
     states = joint_states(bag)
     assert all(np.all(np.isfinite(np.array(s[0] + s[1]))) for s in states.values())
     messages, _times, _connections = read_with_rosbags(bag)
-    errors = [s for array in messages[interface.DIAGNOSTICS.name] for s in array.status
+    errors = [s for array in messages[DIAGNOSTICS] for s in array.status
               if s.level == 2 and s.name == 'plant: model']
     assert errors and 'integration failed' in errors[0].message
     reliability('non-finite model state', 'gravity = 1e300 m/s²',

@@ -71,7 +71,7 @@ def test_bag_holds_every_published_message(two_runs):
                               (logs / 'trajectory.log').read_text()).group(1))
     assert counts['/setpoint'] == setpoints
     assert counts['/planned_trajectory'] == 1 and counts['/run_complete'] == 1
-    assert counts['/run_parameters'] == 1
+    assert counts['/run_parameters'] == counts['/robot_description'] == 1
     markers = int(re.search(r'(\d+) marker arrays', (logs / 'plant.log').read_text()).group(1))
     assert counts['/visualization_markers'] == markers == round(RUN_DURATION / 0.02) + 1
 
@@ -159,7 +159,8 @@ def test_topics_and_types_as_documented(two_runs):
     """Prove the bag's topics and types are the documented interface table, no more."""
     from mcap.reader import make_reader
     bag = two_runs[0][0]
-    documented = {t.name: t.type_name for t in interface.all_topics(2)}
+    # The table's names are relative; a set in the root namespace resolves them to /name.
+    documented = {interface.resolve(t.name): t.type_name for t in interface.all_topics(2)}
     with open(next(bag.glob('*.mcap')), 'rb') as stream:
         summary = make_reader(stream).get_summary()
     recorded = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}

@@ -274,8 +274,9 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     """
     domain = ros_domain(domain_id)
     node = domain.track(rclpy.create_node('recorder_test_publisher', context=domain.context))
-    publishers = {topic.name: node.create_publisher(topic.type, topic.name, topic.qos)
-                  for topic in interface.all_topics(2) if topic.name in TOPICS}
+    publishers = {interface.resolve(topic.name): node.create_publisher(topic.type, topic.name,
+                                                                       topic.qos)
+                  for topic in interface.all_topics(2) if interface.resolve(topic.name) in TOPICS}
     published = {
         '/joint_states': [_joint_state(i) for i in range(MESSAGES_PER_TOPIC)],
         '/clock': [_clock(i) for i in range(MESSAGES_PER_TOPIC)],
@@ -302,7 +303,8 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
         node.get_subscriber_names_and_types_by_node('recorder', '/')) >= len(TOPICS),
         'the recorder subscriptions in the graph')
     assert {name for name, _ in node.get_publisher_names_and_types_by_node(
-        'recorder', '/')} <= {'/rosout', '/parameter_events', interface.RECORDER_PROGRESS.name}
+        'recorder', '/')} <= {'/rosout', '/parameter_events',
+                              interface.resolve(interface.RECORDER_PROGRESS.name)}
 
     recorder.process.send_signal(signum)
     assert recorder.wait(EXIT_TIMEOUT_S) == 0, recorder.output
@@ -318,7 +320,8 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     messages, times, connections = read_with_rosbags(path)
     assert {topic: c.msgcount for topic, c in connections.items()} == expected_counts
     assert {topic: c.msgtype for topic, c in connections.items()} == {
-        topic.name: topic.type_name for topic in interface.all_topics(2) if topic.name in TOPICS}
+        interface.resolve(topic.name): topic.type_name for topic in interface.all_topics(2)
+        if interface.resolve(topic.name) in TOPICS}
     latched, = connections['/planned_trajectory'].ext.offered_qos_profiles
     assert latched.durability == QosDurability.TRANSIENT_LOCAL and latched.depth == 1
     assert latched.reliability == QosReliability.RELIABLE

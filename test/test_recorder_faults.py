@@ -78,7 +78,8 @@ CATCH_UP = 10  # steps a late publisher may send at once [steps], far below DEPT
 def _message(topic, step, filler=()):
     """Return the message of `topic` for control step `step`, `filler` doubles appended."""
     values = [float(step), -0.5 * step] + list(filler)
-    if topic in (interface.JOINT_STATES.name, interface.EFFORT_COMMANDS.name):
+    if topic in (interface.resolve(interface.JOINT_STATES.name),
+                 interface.resolve(interface.EFFORT_COMMANDS.name)):
         return JointState(header=Header(stamp=interface.step_stamp(step, CONTROL_PERIOD)),
                           name=['joint1', 'joint2'], position=values, velocity=[1.0, 2.0],
                           effort=[0.25 * step, 0.0])
@@ -100,7 +101,7 @@ def _publishers(domain, topics):
     acknowledgement proves the way open; the recorder may or may not have stored it.
     """
     node = domain.track(rclpy.create_node('faults_publisher', context=domain.context))
-    table = {topic.name: topic for topic in interface.all_topics(2)}
+    table = {interface.resolve(topic.name): topic for topic in interface.all_topics(2)}
     qos = {name: QoSProfile(history=table[name].qos.history, depth=DEPTH,
                             reliability=table[name].qos.reliability,
                             durability=table[name].qos.durability) for name in topics}

@@ -80,13 +80,28 @@ def test_rviz_config_shows_the_plant_markers_in_world():
     manager = config['Visualization Manager']
     assert manager['Global Options']['Fixed Frame'] == 'world'
     topics = [d['Topic']['Value'] for d in manager['Displays'] if 'Topic' in d]
-    assert topics == [interface.MARKERS.name]
+    assert topics == [interface.MARKERS.name]  # relative: rviz2 -r __ns:=/arm1 follows arm1
+
+
+def test_rviz_robot_model_reads_the_plants_robot_description():
+    """Prove RViz's RobotModel takes the URDF from the plant's latched topic, QoS matching."""
+    config = yaml.safe_load((ROOT / 'rviz' / 'planar2dof.rviz').read_text())
+    model, = [d for d in config['Visualization Manager']['Displays']
+              if d['Class'] == 'rviz_default_plugins/RobotModel']
+    assert model['Description Source'] == 'Topic'
+    topic = model['Description Topic']
+    assert topic['Value'] == interface.ROBOT_DESCRIPTION.name
+    assert (topic['Reliability Policy'], topic['Durability Policy']) == (
+        'Reliable', 'Transient Local') == (
+        interface.ROBOT_DESCRIPTION.qos.reliability.name.title(),
+        interface.ROBOT_DESCRIPTION.qos.durability.name.replace('_', ' ').title())
 
 
 def test_foxglove_layout_uses_documented_topics_and_fields():
     """Prove every plotted path names a documented topic, and /energy indices are right."""
     layout = json.loads((ROOT / 'foxglove' / 'planar2dof_layout.json').read_text())
-    documented = {t.name for t in interface.all_topics(2)}
+    # Foxglove opens a bag by its fully qualified names: the root namespace's.
+    documented = {interface.resolve(t.name) for t in interface.all_topics(2)}
     paths = [p['value'] for panel in layout['configById'].values()
              for p in panel.get('paths', [])]
     assert paths and all(p.split('.')[0] in documented for p in paths)
@@ -94,4 +109,8 @@ def test_foxglove_layout_uses_documented_topics_and_fields():
     for label, field in (('stored', 'stored_energy'), ('actuator work', 'actuator_work'),
                          ('dissipated', 'dissipated_energy')):
         assert energy[label] == f'/energy.data[{interface.ENERGY_FIELDS.index(field)}]'
-    assert interface.MARKERS.name in layout['configById']['3D!arm']['topics']
+    arm = layout['configById']['3D!arm']
+    assert interface.resolve(interface.MARKERS.name) in arm['topics']
+    urdf, = [layer for layer in arm['layers'].values() if layer['layerId'] == 'foxglove.Urdf']
+    assert urdf['sourceType'] == 'topic'
+    assert urdf['topic'] == interface.resolve(interface.ROBOT_DESCRIPTION.name)
