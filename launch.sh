@@ -9,12 +9,16 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
   cat <<USAGE
-usage: ./launch.sh [--lockstep|--realtime|--free-running] [--duration S] [--params FILE]
+usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none]
+                   [--duration S] [--params FILE]
                    [--no-record] [--no-report] [--bag NAME] [--namespace NS]
   --lockstep     step when every PID answered the current step (default; deterministic)
   --realtime     lockstep paced by the wall clock (sim time falls behind when the node
                  set is late)
   --free-running step on the wall clock with the newest commands (latency studies)
+  --controller C pid: one PID per joint (default); none: start no controller, the plant
+                 waits for yours to answer every joint (run it beside, on the same
+                 ROS_DOMAIN_ID: e.g. python examples/computed_torque_controller.py)
   --duration S   simulated time [s] (default: run_duration, 10 s)
   --params FILE  ROS parameter file (default: the installed config/params.yaml)
   --no-record    do not start the recorder (and write no report)
@@ -26,11 +30,18 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--duration S] [--para
 USAGE
 }
 mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace=''
+controller=pid
 while [ $# -gt 0 ]; do
   case "$1" in
     --realtime) mode=realtime ;;
     --free-running) mode=free_running ;;
     --lockstep) mode=lockstep ;;
+    --controller)
+      controller=${2:?--controller needs pid or none}; shift
+      case "$controller" in
+        pid|none) ;;
+        *) echo "launch.sh: --controller must be pid or none, not '$controller'" >&2; usage >&2; exit 2 ;;
+      esac ;;
     --duration) duration=${2:?--duration needs a value}; shift ;;
     --params) params_file=$(realpath "${2:?--params needs a file}"); shift ;;
     --no-record) record=0 ;;
@@ -118,11 +129,16 @@ if [ $record = 1 ]; then
 fi
 start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
 joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
-for j in $(seq "$joints"); do
+# --controller none starts no PID: the user's node answers for every joint in their place,
+# and the plant (plant.wait_for_controllers, in common) waits for it.
+pid_joints='' controllers_text="$joints PID(s)"
+[ "$controller" = pid ] && pid_joints=$(seq "$joints")
+[ "$controller" = none ] && controllers_text="no controller (the plant waits for yours on ROS_DOMAIN_ID $ROS_DOMAIN_ID)"
+for j in $pid_joints; do
   start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
 done
 start plant plant --ros-args "${ns_args[@]}" "${common[@]}"
-echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $joints PID(s)$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
+echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $controllers_text$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
 
 # tail ends with this shell (killed below, or SIGKILLed): --pid $$ rather than the plant's,
 # which its parent (this shell, or once it is gone the system's init) may reap only later;
