@@ -1,6 +1,7 @@
 # Parameters of every planar2dof_sim node and of `simulate --params`.
 # Written by `python -m planar2dof_sim.params`; the schema in params.py holds the
 # units and ranges (see README). Override any subset in a file of your own.
+# /**: every node takes the names it declares; /**/pid_jointN: joint N's PID.
 /**:
   ros__parameters:
     gravity: 9.81
@@ -26,17 +27,15 @@
       via_frame: joint
       elbow: positive
       setpoint_window: 100
-    pid:
-      kp: [1.0, 0.4]
-      ki: [4.0, 4.0]
-      kd: [0.07, 0.013]
-      derivative_filter_tau: [0.0, 0.0]
-      effort_limit: [5.0, 2.0]
-      anti_windup: clamp
-      tracking_time_constant: [0.1, 0.1]
     control_period: 0.001
     run_duration: 10.0
     plant: {mode: realtime, real_time_factor: 1.0, wait_for_controllers: false, max_command_age: 5,
       exit_when_done: true, command_timeout: 0.5, realtime_priority: 50, marker_period: 0.02}
     wait_for_recorder: false
     integrator: {method: DOPRI5, rtol: 1.0e-06, atol: 1.0e-09, max_step: 0.000125}
+/**/pid_joint1:
+  ros__parameters: {kp: 1.0, ki: 4.0, kd: 0.07, derivative_filter_tau: 0.0, effort_limit: 5.0,
+    anti_windup: clamp, tracking_time_constant: 0.1}
+/**/pid_joint2:
+  ros__parameters: {kp: 0.4, ki: 4.0, kd: 0.013, derivative_filter_tau: 0.0, effort_limit: 2.0,
+    anti_windup: clamp, tracking_time_constant: 0.1}

@@ -74,7 +74,7 @@ def build_trajectory(values):
 
     :param values: validated flat parameters (:func:`planar2dof_sim.params.load`)
     """
-    n_links = len(values['link.mass'])
+    n_links = len(values['trajectory.start'])
     via = np.array(values['trajectory.via'])
     common = {'q_start': values['trajectory.start'], 'q_final': values['trajectory.final'],
               'duration': values['trajectory.duration'],

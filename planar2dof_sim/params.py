@@ -19,8 +19,12 @@ Names are the ROS parameter names (dotted, as a nested YAML file flattens them).
 that exist once per link or per joint are arrays, base first; their length sets the number
 of links. The PID reads its gains' ranges from here (:data:`planar2dof_sim.pid.GAIN_FIELDS`).
 
-The same YAML file serves ``--ros-args --params-file`` (under ``/**: ros__parameters:``)
-and ``simulate --params``; a file may hold only the values it overrides.
+Each node declares only the names it reads (:data:`NODE_PARAMETERS`); a PID declares its
+joint's gains as scalars without the ``pid.`` prefix (``kp`` …). The same YAML file serves
+``--ros-args --params-file`` and ``simulate --params``: ``/**`` holds every whole-arm value
+(each node takes the names it declares), a ``/**/pid_jointN`` section joint N's gains, which
+:func:`read_yaml` maps back onto the schema's per-joint arrays. A file may hold only the
+values it overrides.
 """
 
 import array
@@ -28,6 +32,7 @@ from dataclasses import dataclass
 import math
 from numbers import Real
 import os
+import re
 
 import numpy as np
 import yaml
@@ -266,6 +271,28 @@ SCHEMA = {spec.name: spec for spec in (
 )}
 
 PER_LINK = tuple(name for name, spec in SCHEMA.items() if spec.per == 'link')
+#: The PID gains: arrays in the schema, one scalar per PID node (``pid.kp`` -> ``kp``).
+GAINS = tuple(name for name in SCHEMA if name.startswith('pid.'))
+#: Names every PID declares besides its gains and joint_name.
+PID_SHARED = ('control_period', 'wait_for_recorder')
+#: The schema names each node declares, as its code reads them (see README, Parameters).
+NODE_PARAMETERS = {
+    'plant': tuple(name for name in SCHEMA if name.startswith(
+        ('link.', 'joint.', 'plant.', 'integrator.')) or name in (
+        'gravity', 'initial_positions', 'control_period', 'run_duration', 'wait_for_recorder')),
+    'trajectory': tuple(name for name in SCHEMA if name.startswith('trajectory.') or name in (
+        'link.length', 'control_period', 'wait_for_recorder')),
+    'pid': PID_SHARED,
+}
+#: Node name of joint N's PID (launch.sh: ``-r __node:=pid_jointN``), the section of its gains.
+PID_NODE = re.compile(r'pid_joint([1-9][0-9]*)')
+#: Keys of the sections every node of the set reads.
+WILDCARDS = ('**', '*')
+
+
+def pid_node_name(joint_index):
+    """Return the node name of a joint's PID (0-based index), e.g. ``pid_joint1``."""
+    return f'pid_joint{joint_index + 1}'
 
 
 def flatten(tree, prefix=''):
@@ -280,14 +307,100 @@ def flatten(tree, prefix=''):
     return flat
 
 
+def _node_of(key):
+    """Return the node name a ROS parameter file section is for (``/**/plant`` -> plant)."""
+    return str(key).rstrip('/').rsplit('/', 1)[-1]
+
+
+def _read_section(where, node, section, flat, gains):
+    """
+    Merge one ``ros__parameters`` section into ``flat`` and the per-joint ``gains``.
+
+    :param where: the section and file, for error lines
+    :param node: the node the section is for (:func:`_node_of`)
+    :param gains: {schema gain name: {joint index: value}}, filled from PID sections
+    :raises ParameterError: for a name the section's node does not declare
+    """
+    pid = PID_NODE.fullmatch(node)
+    for name, value in flatten(section).items():
+        if node in WILDCARDS:
+            if name in GAINS:
+                raise ParameterError(f"{name} in {where}: a PID's gains are its own "
+                                     f'parameters; give {name[len("pid."):]} in each '
+                                     '/**/pid_jointN section')
+            flat[name] = value
+        elif pid and name in PID_SHARED:
+            flat[name] = value
+        elif pid and 'pid.' + name in GAINS:
+            gains.setdefault('pid.' + name, {})[int(pid.group(1)) - 1] = value
+        elif pid and name == 'joint_name':
+            if value != f'joint{pid.group(1)}':
+                raise ParameterError(f'joint_name = {value!r} in {where}: the section of '
+                                     f'{node} holds the gains of joint{pid.group(1)}')
+        elif pid:
+            raise ParameterError(f'{name} in {where} is not a parameter of a PID; it declares '
+                                 'joint_name, ' + ', '.join(
+                                     PID_SHARED + tuple(n[len('pid.'):] for n in GAINS)))
+        elif name in NODE_PARAMETERS[node]:
+            flat[name] = value
+        else:
+            raise ParameterError(f'{name} in {where} is not a parameter of the {node} node; '
+                                 'it declares ' + ', '.join(NODE_PARAMETERS[node]))
+
+
+def _gain_arrays(path, flat, gains):
+    """
+    Return the schema's per-joint gain values from the PID sections and the defaults.
+
+    :param flat: the file's other values (its link.mass sets the number of joints)
+    :param gains: {schema gain name: {joint index: value}}
+    :raises ParameterError: for a section of a joint the arm lacks, a joint's gain that is
+        neither given nor defaulted, or anti-windup strategies that differ between joints
+    """
+    mass = flat.get('link.mass', SCHEMA['link.mass'].default)
+    n_joints = len(mass) if isinstance(mass, list) else len(SCHEMA['link.mass'].default)
+    extra = sorted(j for given in gains.values() for j in given if j >= n_joints)
+    if extra:
+        raise ParameterError(f'section /**/{pid_node_name(extra[0])} of {path!r}: the arm has '
+                             f'{n_joints} joints (the length of link.mass)')
+    arrays = {}
+    for name in GAINS:
+        spec, given = SCHEMA[name], gains.get(name, {})
+        values = []
+        for j in range(n_joints):
+            if j in given:
+                values.append(given[j])
+            elif not spec.is_array:
+                values.append(spec.default)
+            elif j < len(spec.default):
+                values.append(spec.default[j])
+            else:
+                raise ParameterError(f'{name[len("pid."):]} of joint{j + 1} has no default '
+                                     f'(pid defaults cover {len(spec.default)} joints): give '
+                                     f'it in the /**/{pid_node_name(j)} section of {path!r}')
+        if not spec.is_array:
+            if any(value != values[0] for value in values):
+                raise ParameterError(f'{name[len("pid."):]} differs between the PIDs of '
+                                     f'{path!r} ({values}): {name} is one value for the arm')
+            values = values[0]
+        arrays[name] = values
+    return arrays
+
+
 def read_yaml(path):
     """
     Return the flat parameter overrides in a YAML file.
 
-    Accepts a ROS 2 parameter file (``<node or /**>: ros__parameters: {...}``; all
-    sections are merged, later ones winning) or a plain nested mapping.
+    Accepts a ROS 2 parameter file (``<node or /**>: ros__parameters: {...}``; the sections
+    are merged, later ones winning) or a plain nested mapping of schema names. In a ROS file
+    ``/**`` holds the whole-arm values (no ``pid.*``), a ``/**/plant`` or
+    ``/**/trajectory`` section only that node's names, and a ``/**/pid_jointN`` section
+    joint N's gains (``kp`` …), mapped onto the ``pid.*`` arrays (the defaults fill the
+    joints without a section); sections of other nodes (the recorder, one's own
+    controller) are theirs and not read.
 
-    :raises ParameterError: when the file is missing, not YAML or not a mapping
+    :raises ParameterError: when the file is missing, not YAML or not a mapping, or a
+        section holds a name its node does not declare
     """
     try:
         with open(path, encoding='utf-8') as stream:
@@ -296,12 +409,17 @@ def read_yaml(path):
         raise ParameterError(f'parameter file {path!r} cannot be read: {error}') from error
     if not isinstance(tree, dict):
         raise ParameterError(f'parameter file {path!r} must hold a mapping')
-    sections = [v['ros__parameters'] for v in tree.values()
-                if isinstance(v, dict) and isinstance(v.get('ros__parameters'), dict)]
-    merged = {}
-    for section in sections or [tree]:
-        merged.update(flatten(section))
-    return merged
+    sections = {key: v['ros__parameters'] for key, v in tree.items()
+                if isinstance(v, dict) and isinstance(v.get('ros__parameters'), dict)}
+    if not sections:
+        return flatten(tree)
+    flat, gains = {}, {}
+    for key, section in sections.items():
+        node = _node_of(key)
+        if node in WILDCARDS or node in NODE_PARAMETERS or PID_NODE.fullmatch(node):
+            _read_section(f'section {key!r} of {path!r}', node, section, flat, gains)
+    flat.update(_gain_arrays(path, flat, gains))
+    return flat
 
 
 def default_config_path():
@@ -314,29 +432,45 @@ def default_config_path():
     return os.path.join(get_package_share_directory('planar2dof_sim'), 'config', 'params.yaml')
 
 
-def validate(values):
+def validate(values, names=None):
     """
-    Check a complete flat parameter dict; return it with numbers as floats.
+    Check a complete flat parameter dict, or one node's part; return it with numbers as floats.
 
+    :param names: the schema names ``values`` holds, e.g. :data:`NODE_PARAMETERS` ``['plant']``
+        (None: all); a check across several names runs where they are all present, the
+        number of links is the length of the first per-link name present
     :raises ParameterError: the first problem found, naming the parameter and the range
     """
-    unknown = sorted(set(values) - set(SCHEMA))
+    names = tuple(SCHEMA) if names is None else tuple(names)
+    unknown = sorted(set(values) - set(names))
     if unknown:
         raise ParameterError(f'unknown parameter {unknown[0]!r}; known parameters: '
-                             + ', '.join(SCHEMA))
-    checked = {name: SCHEMA[name].check(values[name]) for name in SCHEMA}
-    n_links = len(checked['link.mass'])
+                             + ', '.join(names))
+    checked = {name: SCHEMA[name].check(values[name]) for name in SCHEMA if name in names}
+    per_link = [name for name in PER_LINK if name in checked]
+    if not per_link:
+        return checked
+    n_links = len(checked[per_link[0]])
     if n_links < 1:
-        raise ParameterError('link.mass must have at least one entry (one per link)')
-    for name in PER_LINK:
+        raise ParameterError(f'{per_link[0]} must have at least one entry (one per link)')
+    for name in per_link:
         if len(checked[name]) != n_links:
             raise ParameterError(f'{name} has {len(checked[name])} entries; it must have one '
-                                 f'per link, {n_links} (the length of link.mass)')
-    if checked['control_period'] > checked['run_duration']:
+                                 f'per link, {n_links} (the length of {per_link[0]})')
+    if {'control_period', 'run_duration'} <= set(checked) and (
+            checked['control_period'] > checked['run_duration']):
         raise ParameterError(f'control_period = {checked["control_period"]} s must be <= '
                              f'run_duration = {checked["run_duration"]} s')
-    if checked['integrator.method'] in integration_methods.FIXED_STEP_METHODS:
+    if {'integrator.method', 'integrator.max_step', 'control_period'} <= set(checked) and (
+            checked['integrator.method'] in integration_methods.FIXED_STEP_METHODS):
         fixed_substeps(checked['control_period'], checked['integrator.max_step'])
+    if 'trajectory.via' in checked:
+        _check_vias(checked, n_links)
+    return checked
+
+
+def _check_vias(checked, n_links):
+    """Check the via points and their times against the arm and the plan's duration."""
     per_via = n_links if checked['trajectory.via_frame'] == 'joint' else 2
     via = checked['trajectory.via']
     if not via or len(via) % per_via:
@@ -352,7 +486,6 @@ def validate(values):
             times and times[-1] >= duration):
         raise ParameterError(f'trajectory.via_times = {times} must hold {n_via} strictly '
                              f'increasing times inside (0, trajectory.duration = {duration} s)')
-    return checked
 
 
 def load(path=None, overrides=None):
@@ -384,16 +517,27 @@ def nest(values):
 
 def ros_parameter_file(values=None):
     """
-    Return a ROS 2 parameter file (``/**: ros__parameters:``) of every parameter.
+    Return a ROS 2 parameter file of every parameter, laid out as the nodes declare them.
 
-    :param values: flat parameters (default: the schema defaults)
+    ``/**`` holds every whole-arm value, each node taking the names it declares (a
+    command-line ``-p name:=value`` still wins over it; rclpy lets a node's own section win
+    over every ``/**`` value, the command line's included), and one ``/**/pid_jointN``
+    section per joint holds that PID's gains.
+
+    :param values: complete flat parameters (default: the schema defaults)
     """
     values = values or {name: spec.default for name, spec in SCHEMA.items()}
-    body = yaml.safe_dump({'/**': {'ros__parameters': nest(values)}}, sort_keys=False,
-                          default_flow_style=None, allow_unicode=True)
+    tree = {'/**': {'ros__parameters': nest(
+        {name: value for name, value in values.items() if name not in GAINS})}}
+    for j in range(len(values['link.mass'])):
+        tree['/**/' + pid_node_name(j)] = {'ros__parameters': {
+            name[len('pid.'):]: values[name][j] if SCHEMA[name].is_array else values[name]
+            for name in GAINS}}
+    body = yaml.safe_dump(tree, sort_keys=False, default_flow_style=None, allow_unicode=True)
     return ('# Parameters of every planar2dof_sim node and of `simulate --params`.\n'
             '# Written by `python -m planar2dof_sim.params`; the schema in params.py holds the\n'
             '# units and ranges (see README). Override any subset in a file of your own.\n'
+            "# /**: every node takes the names it declares; /**/pid_jointN: joint N's PID.\n"
             + body)
 
 

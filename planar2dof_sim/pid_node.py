@@ -21,6 +21,8 @@ once per step and publishes it stamped with that step. A step seen again (the
 plant re-sending) gets the same command again, so a re-send never advances the integrator.
 """
 
+from dataclasses import replace
+import re
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -28,12 +30,11 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from . import assembly, interface, lockstep, params
+from . import interface, lockstep, params
 from .node_main import run, Throttle
-from .pid import GAIN_FIELDS, PidController
+from .pid import GAIN_FIELDS, PidController, PidGains
 from .ros_params import NodeParameters
 
-CHANGEABLE = tuple('pid.' + name for name in GAIN_FIELDS)
 #: States kept while their setpoints have not come (10 s at 1 kHz) [messages].
 PENDING_STATES = 10000
 
@@ -46,16 +47,18 @@ class JointPid(Node):
         super().__init__('pid')
         self.declare_parameter('joint_name', 'joint1', ParameterDescriptor(
             description='joint this controller drives: joint1 … jointN', read_only=True))
-        self.parameters = NodeParameters(self, CHANGEABLE, self._on_change)
-        values = self.parameters.values
         self.joint = self.get_parameter('joint_name').value
-        names = interface.joint_names(len(values['link.mass']))
-        if self.joint not in names:
+        number = re.fullmatch(r'joint([1-9][0-9]*)', str(self.joint))
+        if number is None:
             raise params.ParameterError(f'joint_name = {self.joint!r} is out of range: must '
-                                        f'be one of {", ".join(names)}')
-        self.index = names.index(self.joint)
+                                        'be joint1, joint2 … (jointN of an N-link arm)')
+        self.index = int(number.group(1)) - 1
+        self._specs = own_specs(self.index)
+        self.parameters = NodeParameters(self, changeable=GAIN_FIELDS, on_change=self._on_change,
+                                         specs=self._specs, check=self._checked)
+        values = self.parameters.values
         self.dt = values['control_period']
-        self.controller = PidController(assembly.pid_gains(values, self.index), self.dt)
+        self.controller = PidController(joint_gains(values), self.dt)
         self.states = {}
         self.setpoints = {}
         self.last_setpoint = None
@@ -78,8 +81,22 @@ class JointPid(Node):
                                f'kd {gains.kd:g}, effort limit {gains.effort_limit:g} N·m, '
                                f'anti-windup {gains.anti_windup}')
 
+    def _checked(self, values):
+        """Return the values checked by the schema and the PID law, or raise ValueError."""
+        for name, value in values.items():
+            if value is None:
+                raise params.ParameterError(
+                    f"joint_name = {self.joint!r} has no default {name} (the schema's "
+                    f'pid.{name} covers {len(params.SCHEMA["pid." + name].default)} joints): '
+                    f'give {name}, e.g. in the /**/{params.pid_node_name(self.index)} section '
+                    'of the parameter file')
+        checked = {name: spec.check(values[name]) for name, spec in self._specs.items()}
+        # The law's own checks across names (back-calculation needs Tt >= control_period).
+        PidController(joint_gains(checked), checked['control_period'])
+        return checked
+
     def _on_change(self, values):
-        self.controller.set_gains(assembly.pid_gains(values, self.index))
+        self.controller.set_gains(joint_gains(values))
         self.get_logger().info(f'pid {self.joint}: gains now {self.controller.gains}')
 
     def _on_state(self, msg):
@@ -148,6 +165,29 @@ class JointPid(Node):
     def farewell(self):
         """Return the line printed at exit."""
         return f'pid {self.joint}: published {self.reply.published} commands'
+
+
+def own_specs(joint_index):
+    """
+    Return the PID's parameters: control_period, wait_for_recorder and its joint's gains.
+
+    The gains are the schema's ``pid.*`` entries as scalars named without the prefix
+    (``kp`` …), defaulting to the joint's entry of the schema default (None beyond it).
+
+    :param joint_index: 0-based index of the joint
+    """
+    specs = {name: params.SCHEMA[name] for name in params.PID_SHARED}
+    for name, field in GAIN_FIELDS.items():
+        default = params.SCHEMA['pid.' + name].default
+        if isinstance(default, list):
+            default = default[joint_index] if joint_index < len(default) else None
+        specs[name] = replace(field, default=default)
+    return specs
+
+
+def joint_gains(values):
+    """Return the :class:`~planar2dof_sim.pid.PidGains` of a PID's own checked values."""
+    return PidGains(**{name: values[name] for name in GAIN_FIELDS})
 
 
 def main(args=None):

@@ -55,7 +55,7 @@ from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
 from .node_main import bounded_spin, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
-from .ros_params import NodeParameters
+from .ros_params import NodeParameters, run_values
 from .urdf import urdf_text
 
 #: Words before the achieved step rate in the run-complete line (benchmarks read it).
@@ -78,10 +78,17 @@ RECORDER_TIMEOUT = 5.0
 class Plant(Node):
     """The simulated arm as a ROS node (see the module docstring for the timing)."""
 
-    def __init__(self):
-        """Declare and check the parameters, build the model, set up the topics."""
+    def __init__(self, args=None):
+        """
+        Declare and check the parameters, build the model, set up the topics.
+
+        :param args: the process's arguments (None: ``sys.argv``), read for the run's values
+        """
         super().__init__('plant')
-        self.values = NodeParameters(self).values
+        # Its own parameters, then every value of the run (the other nodes' from the same
+        # parameter file and -p list): /run_parameters, the URDF and the effort limits.
+        own = NodeParameters(self, params.NODE_PARAMETERS['plant']).values
+        self.values = run_values(self, own, args)
         self.chain, self.integrator, self.state = assembly.build_plant(self.values)
         self.joint_names = interface.joint_names(self.chain.n_links)
         self.dt = self.values['control_period']
@@ -527,7 +534,7 @@ def spin_until_done(node):
 
 def main(args=None):
     """Run the plant until the run is complete (or a signal), then exit."""
-    return run('plant', Plant, spin_until_done, args)
+    return run('plant', lambda: Plant(args), spin_until_done, args)
 
 
 if __name__ == '__main__':

@@ -31,7 +31,7 @@ import numpy as np
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from . import assembly, interface, lockstep
+from . import assembly, interface, lockstep, params
 from .node_main import run
 from .ros_params import NodeParameters
 
@@ -45,7 +45,7 @@ class Trajectory(Node):
     def __init__(self):
         """Declare and check the parameters, plan, publish the plan, follow /clock."""
         super().__init__('trajectory')
-        self.values = NodeParameters(self).values
+        self.values = NodeParameters(self, params.NODE_PARAMETERS['trajectory']).values
         self.plan = assembly.build_trajectory(self.values)
         self.joint_names = interface.joint_names(self.plan.n_joints)
         self.dt = self.values['control_period']

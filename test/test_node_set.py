@@ -87,14 +87,14 @@ def test_rosbags_reads_the_bag(two_runs):
 def test_bad_parameter_exits_2_naming_it(tmp_path, reliability):
     """Prove a node refuses a bad start-up value with the parameter's name and range."""
     env = node_environment(165)
-    result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'pid.kp:=[-1.0, 0.6]'],
+    result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'kp:=-1.0'],
                             env=env, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
-    assert 'pid.kp[0] = -1.0 is out of range' in result.stderr + result.stdout
+    assert 'kp = -1.0 is out of range: must be a finite number >= 0' in result.stderr
     result = subprocess.run([str(BIN / 'pid'), '--ros-args', '-p', 'joint_name:=joint7'],
                             env=env, capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and 'joint_name' in result.stderr + result.stdout
-    reliability('bad start-up parameter', 'pid.kp = [-1.0, 0.6]; joint_name = joint7',
+    reliability('bad start-up parameter', 'kp = -1.0; joint_name = joint7',
                 'exit 2, one line naming the parameter, value and range', '0')
 
 
@@ -131,21 +131,21 @@ def test_pid_gains_change_at_run_time_and_bad_ones_are_refused(reliability):
             rclpy.spin_until_future_complete(node, future, timeout_sec=10.0)
             return future.result()
 
-        def set_kp(values):
+        def set_kp(value):
             request = SetParameters.Request(parameters=[
-                Parameter('pid.kp', Parameter.Type.DOUBLE_ARRAY, values).to_parameter_msg()])
+                Parameter('kp', Parameter.Type.DOUBLE, value).to_parameter_msg()])
             return call(setter, request).results[0]
 
         def kp():
-            reply = call(getter, GetParameters.Request(names=['pid.kp']))
-            return list(reply.values[0].double_array_value)
+            return call(getter, GetParameters.Request(names=['kp'])).values[0].double_value
 
-        defaults = params.SCHEMA['pid.kp'].default
-        refused = set_kp([-1.0, defaults[1]])
-        assert not refused.successful and 'pid.kp[0] = -1.0 is out of range' in refused.reason
-        assert kp() == defaults
-        assert set_kp([2.0, defaults[1]]).successful and kp() == [2.0, defaults[1]]
-        reliability('bad parameter set while running', 'pid.kp = [-1.0, 0.6] on /pid_joint1',
+        default = params.SCHEMA['pid.kp'].default[0]
+        refused = set_kp(-1.0)
+        # rclpy's FloatingPointRange check words it: one line, the name, the value, the bounds.
+        assert not refused.successful and 'kp' in refused.reason and '-1.0' in refused.reason
+        assert '\n' not in refused.reason and kp() == default
+        assert set_kp(2.0).successful and kp() == 2.0
+        reliability('bad parameter set while running', 'kp = -1.0 on /pid_joint1',
                     f'refused: "{refused.reason}"; old gains kept', '0')
         node.destroy_node()
     finally:

@@ -20,6 +20,7 @@ from pathlib import Path
 from planar2dof_sim import assembly, params
 from planar2dof_sim.pid import PidGains
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,16 +70,67 @@ def test_bad_values_name_the_field_and_range(override, message):
 
 
 def test_ros_and_plain_yaml_files(tmp_path):
-    """Prove a ROS parameter file and a plain nested mapping both override the defaults."""
+    """Prove a ROS file (PID sections mapped onto the arrays) and a plain mapping both work."""
     ros_file = tmp_path / 'ros.yaml'
     ros_file.write_text('/**:\n  ros__parameters:\n    gravity: 0.0\n'
-                        '    pid:\n      kp: [1.0, 2.0]\n')
+                        '/**/pid_joint2:\n  ros__parameters:\n    kp: 2.0\n')
     plain_file = tmp_path / 'plain.yaml'
     plain_file.write_text('gravity: 0.0\npid:\n  kp: [1.0, 2.0]\n')
     for path in (ros_file, plain_file):
         values = params.load(path)
         assert values['gravity'] == 0.0 and values['pid.kp'] == [1.0, 2.0]
         assert values['link.mass'] == [1.0, 0.1]
+
+
+def test_every_name_is_read_by_a_node():
+    """Prove the node sets and the PIDs' gains cover the schema, so a file reaches it all."""
+    read = set(params.GAINS).union(*params.NODE_PARAMETERS.values())
+    assert read == set(params.SCHEMA)
+    assert not set(params.NODE_PARAMETERS['trajectory']) & {'gravity', 'link.mass'}
+
+
+@pytest.mark.parametrize('text, message', [
+    ('/**:\n  ros__parameters:\n    pid: {kp: [1.0, 2.0]}\n',
+     r"pid\.kp in section '/\*\*' .*give kp in each /\*\*/pid_jointN section"),
+    ('/**/trajectory:\n  ros__parameters:\n    gravity: 1.0\n',
+     r'gravity in .* is not a parameter of the trajectory node'),
+    ('/**/pid_joint1:\n  ros__parameters:\n    gravity: 1.0\n',
+     r'gravity in .* is not a parameter of a PID'),
+    ('/**/pid_joint3:\n  ros__parameters:\n    kp: 1.0\n',
+     r'pid_joint3 of .*the arm has 2 joints'),
+    ('/**:\n  ros__parameters:\n    link: {mass: [1.0, 1.0, 1.0]}\n',
+     r'kp of joint3 has no default .* /\*\*/pid_joint3 section'),
+    ('/**/pid_joint1:\n  ros__parameters:\n    anti_windup: none\n',
+     r'anti_windup differs between the PIDs'),
+])
+def test_ros_file_sections_hold_only_their_nodes_names(tmp_path, text, message):
+    """Prove a file the node set would read otherwise than simulate is refused, naming why."""
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    with pytest.raises(params.ParameterError, match=message):
+        params.load(path)
+
+
+def test_run_parameter_file_round_trips(tmp_path):
+    """Prove the per-node file of a 3-link run reads back as the same values."""
+    three = {name: spec.default + [spec.default[-1]] for name, spec in params.SCHEMA.items()
+             if spec.per == 'link'}
+    values = params.load(overrides=dict(three, **{'trajectory.via': [0.8, 1.7, 0.1]}))
+    path = tmp_path / 'run_parameters.yaml'
+    path.write_text(params.ros_parameter_file(values), encoding='utf-8')
+    tree = yaml.safe_load(path.read_text(encoding='utf-8'))
+    assert tree['/**/pid_joint3']['ros__parameters']['kp'] == values['pid.kp'][2]
+    assert 'pid' not in tree['/**']['ros__parameters']
+    assert params.load(path) == values
+
+
+def test_node_part_is_checked_alone():
+    """Prove validate checks one node's names, the links counted from its first array."""
+    names = params.NODE_PARAMETERS['trajectory']
+    part = {name: params.SCHEMA[name].default for name in names}
+    assert set(params.validate(part, names)) == set(names)
+    with pytest.raises(params.ParameterError, match=r'(the length of link\.length)'):
+        params.validate(dict(part, **{'trajectory.start': [0.1]}), names)
 
 
 def test_unreadable_file_is_a_clear_error(tmp_path):
