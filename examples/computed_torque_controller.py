@@ -28,11 +28,12 @@ JointState naming both joints, stamped with the stamp of the state it answers. A
 the plant sends again gets the same message again (lockstep.StepReply), which is what
 lockstep needs: an answer is made once per step.
 
-The link sizes, the control period and the effort limits come from the project's
-parameter schema (planar2dof_sim.ros_params.NodeParameters) rather than from parameters
-of its own: the node then takes the very ``--params-file`` the rest of the set runs with,
-and its rigid model can only differ from the plant's links when the files differ. Its
-own parameters are the two gains, under ``computed_torque.``.
+The link sizes and the effort limits come from the run's parameter files and ``-p`` list,
+read as the plant reads them (planar2dof_sim.ros_params.run_values), rather than from
+parameters of its own: the node then takes the very ``--params-file`` the rest of the set
+runs with, and its rigid model can only differ from the plant's links when the files
+differ. Its own parameters are the two gains, under ``computed_torque.``, and the control
+period and wait_for_recorder of the schema.
 """
 
 import math
@@ -43,7 +44,7 @@ import sys
 from computed_torque import ComputedTorqueLaw, RigidTwoLinkArm
 from planar2dof_sim import interface, lockstep, params
 from planar2dof_sim.node_main import run, Throttle
-from planar2dof_sim.ros_params import NodeParameters
+from planar2dof_sim.ros_params import NodeParameters, run_values
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -114,7 +115,10 @@ class ComputedTorqueController(Node):
                 description=f'{meaning} [{unit}]', read_only=True, dynamic_typing=True,
                 additional_constraints=f'two finite numbers >= 0 [{unit}]'))
             gains[name] = checked_gains(name, self.get_parameter(name).value, 0.0)
-        values = NodeParameters(self).values
+        # The few it reads as parameters of its own; the links and the effort limits from
+        # the run's files and -p list, read as the plant reads them.
+        values = run_values(self, NodeParameters(
+            self, ('control_period', 'wait_for_recorder')).values)
         if len(values['link.mass']) != 2:
             raise params.ParameterError(f'link.mass = {values["link.mass"]} names '
                                         f'{len(values["link.mass"])} links: this controller '
@@ -135,19 +139,6 @@ class ComputedTorqueController(Node):
         self.reply = lockstep.StepReply(commands, 1 + int(values['wait_for_recorder']))
         self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
                                  self._on_state, interface.JOINT_STATES.qos)
-        # Before a run the node set counts one PID per joint: the plant waits for a
-        # publisher of /effort_commands and a subscriber of /joint_states per joint, the
-        # planner for a subscriber of /setpoint per joint (only then does the plant wait
-        # for every joint's answer to step 0). This node drives both joints, so it offers
-        # the second joint's endpoints too: a publisher it never uses and raw
-        # subscriptions (never deserialised) that do nothing.
-        self._counted = [endpoint for _ in JOINTS[1:] for endpoint in (
-            self.create_publisher(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
-                                  interface.EFFORT_COMMANDS.qos),
-            self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
-                                     lambda _raw: None, interface.JOINT_STATES.qos, raw=True),
-            self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,
-                                     lambda _raw: None, interface.SETPOINT.qos, raw=True))]
         self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,
                                  self._on_setpoint, interface.SETPOINT.qos)
         self.get_logger().info(

@@ -90,8 +90,10 @@ class _Spec:
     :ivar topic: the topic of the interface (its message type)
     :ivar extract: function(message) -> (stamp [ns] or None, joint names or None, values)
     :ivar shape: function(joint count) -> shape of the values; None stands for any number
+        (None for 'subset' topics: one value per name)
         (at least one) of /setpoint points
-    :ivar names: 'all' (the run's joints, in order), 'one' (one of them) or None (no names)
+    :ivar names: 'all' (the run's joints, in order), 'subset' (some of them, each once: an
+        effort command) or None (no names)
     """
 
     topic: interface.Topic
@@ -150,7 +152,7 @@ SPECS = {
     interface.JOINT_STATES.name: _Spec(interface.JOINT_STATES, _joint_state,
                                        lambda n: (3, n), 'all'),
     interface.EFFORT_COMMANDS.name: _Spec(interface.EFFORT_COMMANDS, _effort_command,
-                                          lambda n: (1,), 'one'),
+                                          None, 'subset'),
     interface.SETPOINT.name: _Spec(interface.SETPOINT, _setpoint,
                                    lambda n: (None, 3, n), 'all'),
     interface.LINK_POSES.name: _Spec(interface.LINK_POSES, _poses, lambda n: (7 * n,)),
@@ -261,13 +263,14 @@ def _check(spec, names, values, joints):
     """Return (reason or None, values as a float array) of one extracted message."""
     if spec.names == 'all' and names != joints:
         return OTHER_JOINTS, None
-    if spec.names == 'one' and (len(names) != 1 or names[0] not in joints):
+    if spec.names == 'subset' and (not names or len(set(names)) != len(names)
+                                   or not set(names) <= set(joints)):
         return OTHER_JOINTS, None
     try:
         array = np.asarray(values, dtype=float)
     except ValueError:  # ragged: some field has another length than the others
         return WRONG_SIZE, None
-    expected = spec.shape(len(joints))
+    expected = (len(names),) if spec.names == 'subset' else spec.shape(len(joints))
     if array.ndim != len(expected) or any(
             size != want if want is not None else size < 1
             for size, want in zip(array.shape, expected)):

@@ -40,19 +40,16 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, Quaternion, WrenchStamped
-import numpy as np
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, MultiArrayLayout, String
+from std_msgs.msg import Bool, String
 
 from . import assembly, interface, lockstep, params
 from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
+from .messages import StepMessages
 from .node_main import bounded_spin, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters, run_values
@@ -112,6 +109,7 @@ class Plant(Node):
         self.done = False
         self.completed = False
         self.markers = ArmMarkers(self.chain)
+        self.messages = StepMessages(self.joint_names)
         self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
         self.marker_step = None
         self.marker_arrays = 0
@@ -196,7 +194,7 @@ class Plant(Node):
         recorder = 1 if self.values['wait_for_recorder'] else 0
         controllers = self.wait_for_controllers
         if topic_name == interface.JOINT_STATES.name:
-            return len(self.joint_names) * controllers + recorder
+            return controllers + recorder
         if topic_name == interface.CLOCK.name:
             return controllers + recorder
         if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
@@ -205,11 +203,11 @@ class Plant(Node):
         return recorder
 
     def _try_start(self):
-        # A run that waits for its controllers starts with them and the planner matched:
-        # one that began before discovery finished would spend its first seconds
-        # uncontrolled.
+        # A run that waits for its controllers starts once a controller and the planner are
+        # there (one controller may drive every joint); then it re-sends step 0 until every
+        # joint has answered it, so a controller discovered late still answers step 0.
         if self.wait_for_controllers and (
-                self.count_publishers(interface.EFFORT_COMMANDS.name) < len(self.joint_names)
+                self.count_publishers(interface.EFFORT_COMMANDS.name) < 1
                 or self.count_publishers(interface.SETPOINT.name) < 1):
             return
         # Matched, not only discovered: a reliable writer delivers to a reader it matched.
@@ -451,50 +449,34 @@ class Plant(Node):
             publisher.wait_for_all_acked(Duration(seconds=timeout))
 
     def _publish_state(self):
-        stamp = interface.step_stamp(self.step, self.dt)
+        sec, nanosec = lockstep.split_nanoseconds(round(self.step * self.dt * 1e9))
         out = self.chain.outputs(self.state, self.applied)
         self._last_outputs = out
         publish = self._topic_publishers
+        build = self.messages
         # The state first: the PIDs compute while the rest is published.
-        joint_state = JointState(name=self.joint_names, position=out.joint_angles.tolist(),
-                                 velocity=out.joint_rates.tolist(), effort=list(self.applied))
-        joint_state.header.stamp = stamp
-        publish[interface.JOINT_STATES.name].publish(joint_state)
-        publish[interface.CLOCK.name].publish(Clock(clock=stamp))
+        publish[interface.JOINT_STATES.name].publish(
+            build.joint_state(sec, nanosec, out, self.applied))
+        publish[interface.CLOCK.name].publish(build.clock(sec, nanosec))
         # A message nobody subscribes to is not built: without a recorder the lockstep loop
         # would spend most of the plant's step on them.
         if publisher := self._listened(interface.LINK_POSES.name):
-            poses = PoseArray(poses=[
-                Pose(position=Point(x=p[0], y=p[1], z=p[2]),
-                     orientation=Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
-                for p, q in zip(out.cm_positions.tolist(), out.link_orientations.tolist())])
-            poses.header.stamp, poses.header.frame_id = stamp, 'world'
-            publisher.publish(poses)
+            publisher.publish(build.link_poses(sec, nanosec, out))
         if publisher := self._listened(interface.LINK_MOMENTA.name):
-            publisher.publish(_matrix(out.link_momenta, ('link', 'component')))
+            publisher.publish(build.link_momenta(out))
         if publisher := self._listened(interface.END_EFFECTOR.name):
-            tip = PointStamped(point=Point(x=out.end_effector[0], y=out.end_effector[1],
-                                           z=out.end_effector[2]))
-            tip.header.stamp, tip.header.frame_id = stamp, 'world'
-            publisher.publish(tip)
+            publisher.publish(build.end_effector(sec, nanosec, out))
         if publisher := self._listened(interface.ENERGY.name):
-            energy = [getattr(out, name) for name in interface.ENERGY_FIELDS]
-            publisher.publish(_matrix(np.array([energy]), ('sample', 'value')))
-        for name, topic_name, force, torque in zip(
-                self.joint_names, self._reaction_names, out.reaction_forces.tolist(),
-                out.reaction_torques.tolist()):
+            publisher.publish(build.energy(out))
+        for joint, topic_name in enumerate(self._reaction_names):
             if publisher := self._listened(topic_name):
-                wrench = WrenchStamped()
-                wrench.header.stamp, wrench.header.frame_id = stamp, name
-                (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = force
-                (wrench.wrench.torque.x, wrench.wrench.torque.y,
-                 wrench.wrench.torque.z) = torque
-                publisher.publish(wrench)
+                publisher.publish(build.reaction(joint, sec, nanosec, out))
         new_marker_step = self.step != self.marker_step and (
             self.step % self.marker_every == 0 or self.step == self.n_steps)
         if new_marker_step:  # a re-sent step would put its point in the trail twice
             if publisher := self._listened(interface.MARKERS.name):
-                publisher.publish(self.markers.build(out, stamp))
+                publisher.publish(self.markers.build(out, interface.step_stamp(self.step,
+                                                                               self.dt)))
                 self.marker_arrays += 1
             else:  # the trail stays whole for a viewer that subscribes later
                 self.markers.note(out)
@@ -513,15 +495,6 @@ class Plant(Node):
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""
         return ''
-
-
-def _matrix(rows, labels):
-    """Return a 2-D array as a Float64MultiArray with a row-major layout."""
-    n_rows, n_cols = rows.shape
-    layout = MultiArrayLayout(dim=[
-        MultiArrayDimension(label=labels[0], size=n_rows, stride=n_rows * n_cols),
-        MultiArrayDimension(label=labels[1], size=n_cols, stride=n_cols)])
-    return Float64MultiArray(layout=layout, data=rows.ravel().tolist())
 
 
 def spin_until_done(node):

@@ -52,12 +52,13 @@ class Trajectory(Node):
         self.window = self.values['trajectory.setpoint_window']
         setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
                                           interface.SETPOINT.qos)
-        # Every PID, and the recorder when there is one, must hear every setpoint.
-        # The window holding step k + 1 goes out by step k: the PIDs hold its setpoint when
-        # the state of k + 1 arrives, so the planner is off the lockstep's critical path.
-        self.reply = lockstep.StepReply(setpoints, self.plan.n_joints
-                                        + int(self.values['wait_for_recorder']), lookahead=1,
-                                        window=self.window)
+        # A controller (one may drive every joint), and the recorder when there is one, must
+        # hear the first window; a controller that matches later gets it with the plant's
+        # re-send of step 0. The window holding step k + 1 goes out by step k: the PIDs hold
+        # its setpoint when the state of k + 1 arrives, so the planner is off the lockstep's
+        # critical path.
+        self.reply = lockstep.StepReply(setpoints, 1 + int(self.values['wait_for_recorder']),
+                                        lookahead=1, window=self.window)
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,

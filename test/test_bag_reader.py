@@ -112,9 +112,11 @@ def foreign_messages(run_bag):
     plant = run_bag.streams['joint_states'].rows[10]
     other = plant + 1.0
     messages = [
-        ('/effort_commands', JointState(name=both, effort=[1e9, -1e9])),
-        ('/effort_commands', JointState(name=both, effort=[-1e9, 1e9])),
-        ('/effort_commands', JointState(name=both, effort=[1e9, 1e9])),
+        # A command may name any subset of the joints, each once (a multi-joint controller's
+        # form, kept as valid): a repeated or unknown name is foreign.
+        ('/effort_commands', JointState(name=['joint1', 'joint1'], effort=[1e9, -1e9])),
+        ('/effort_commands', JointState(name=['joint2', 'joint3'], effort=[-1e9, 1e9])),
+        ('/effort_commands', JointState(name=['shoulder'], effort=[1e9])),
         ('/effort_commands', JointState(name=['joint9'], effort=[1.0])),
         ('/effort_commands', JointState(name=['joint1'], effort=[nan])),
         ('/effort_commands', JointState(name=['joint2'], effort=[-inf])),
@@ -294,7 +296,8 @@ def three_joint_bag(path, values, record, with_parameters=True):
         message_record('/joint_states', JointState(name=two, position=[0.0] * 2,
                                                    velocity=[0.0] * 2, effort=[0.0] * 2),
                        50_000),
-        message_record('/effort_commands', JointState(name=two, effort=[1e9, -1e9]), 60_000),
+        # A command for two of the three joints is valid; one for a fourth joint is not.
+        message_record('/effort_commands', JointState(name=['joint4'], effort=[1e9]), 60_000),
         message_record('/setpoint', setpoint(two, [0.0] * 2, [0.0] * 2, [0.0] * 2), 70_000),
     ]
     write_bag(path, records)
@@ -350,7 +353,7 @@ def flood(domain_id, stop_event, sent):
     node = rclpy.create_node('foreign_publisher', context=context)
     both = ['joint1', 'joint2']
     topics = [
-        (interface.EFFORT_COMMANDS, [JointState(name=both, effort=[1e9, -1e9]),
+        (interface.EFFORT_COMMANDS, [JointState(name=['joint1', 'joint1'], effort=[1e9, -1e9]),
                                      JointState(name=['joint1'], effort=[math.nan])]),
         (interface.SETPOINT, [setpoint(['joint1'], [math.inf], [0.0], [0.0]),
                               setpoint(both, [math.nan, 0.0], [0.0] * 2, [0.0] * 2)]),

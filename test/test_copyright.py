@@ -61,4 +61,4 @@ def test_copyright_notice():
 def test_ament_copyright():
     """Prove that ament_copyright accepts the package (on machines that have it)."""
     from ament_copyright.main import main
-    assert main(argv=[str(ROOT / 'planar2dof_sim'), str(ROOT / 'test')]) == 0
+    assert main(argv=[str(ROOT / name) for name in ('planar2dof_sim', 'test', 'examples')]) == 0

@@ -20,7 +20,8 @@ from ament_flake8.main import main_with_errors
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKED = [str(ROOT / name) for name in ('planar2dof_sim', 'test', 'bench', 'setup.py')]
+CHECKED = [str(ROOT / name)
+           for name in ('planar2dof_sim', 'test', 'bench', 'examples', 'setup.py')]
 
 
 @pytest.mark.flake8

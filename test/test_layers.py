@@ -34,14 +34,15 @@ LAYERS = (
     ('model', {'model'}),
     ('control', {'kinematics', 'trajectory', 'pid', 'integrator', 'integration_methods',
                  'params', 'assembly', 'closed_loop', 'metrics', 'pacing', 'commands'}),
-    ('ros', {'interface', 'lockstep', 'markers', 'node_main', 'ros_params', 'urdf'}),
+    ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params',
+             'urdf'}),
     ('bag', {'bag', 'bag_reader', 'bag_repair'}),
     ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'simulate',
              'run_summary', 'report'}),
 )
 #: Modules that import no ROS package, whatever their layer.
 ROS_FREE_LAYERS = ('model', 'control')
-ROS_FREE = {'lockstep', 'pacing', 'commands'}
+ROS_FREE = {'lockstep', 'pacing', 'commands', 'cdr', 'messages'}
 #: Top-level packages that are ROS (middleware, message types).
 ROS_PACKAGES = {'rclpy', 'rosidl_runtime_py', 'builtin_interfaces', 'rcl_interfaces',
                 'rosgraph_msgs'}

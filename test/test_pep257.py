@@ -20,7 +20,8 @@ from ament_pep257.main import main
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKED = [str(ROOT / name) for name in ('planar2dof_sim', 'test', 'bench', 'setup.py')]
+CHECKED = [str(ROOT / name)
+           for name in ('planar2dof_sim', 'test', 'bench', 'examples', 'setup.py')]
 
 
 @pytest.mark.pep257
