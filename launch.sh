@@ -69,7 +69,7 @@ run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)${namespace:+_${namespace//\//_}}}
 logs="log/runs/$run_id"
 mkdir -p "$logs" bags
 [ -n "$params_file" ] || params_file="$root/install/planar2dof_sim/share/planar2dof_sim/config/params.yaml"
-common=(--params-file "$params_file" -p "plant.mode:=$mode" -p plant.wait_for_controllers:=true -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
+common=(--params-file "$params_file" -p "plant.mode:=$mode" -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
 [ -n "$duration" ] && common+=(-p "run_duration:=$duration")
 
 exe() {  # ros2 run where a ROS install provides it, else the same installed executable
@@ -130,14 +130,14 @@ fi
 start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
 joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
 # --controller none starts no PID: the user's node answers for every joint in their place,
-# and the plant (plant.wait_for_controllers, in common) waits for it.
-pid_joints='' controllers_text="$joints PID(s)"
-[ "$controller" = pid ] && pid_joints=$(seq "$joints")
+# and the plant (plant.wait_for_controllers) waits for it.
+pid_joints='' controllers_text="$joints PID(s)" controller_nodes=1
+[ "$controller" = pid ] && pid_joints=$(seq "$joints") && controller_nodes=$joints
 [ "$controller" = none ] && controllers_text="no controller (the plant waits for yours on ROS_DOMAIN_ID $ROS_DOMAIN_ID)"
 for j in $pid_joints; do
   start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
 done
-start plant plant --ros-args "${ns_args[@]}" "${common[@]}"
+start plant plant --ros-args "${ns_args[@]}" "${common[@]}" -p "plant.wait_for_controllers:=$controller_nodes"
 echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $controllers_text$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
 
 # tail ends with this shell (killed below, or SIGKILLed): --pid $$ rather than the plant's,

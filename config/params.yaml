@@ -29,7 +29,7 @@
       setpoint_window: 100
     control_period: 0.001
     run_duration: 10.0
-    plant: {mode: realtime, real_time_factor: 1.0, wait_for_controllers: false, max_command_age: 5,
+    plant: {mode: realtime, real_time_factor: 1.0, wait_for_controllers: 0, max_command_age: 5,
       exit_when_done: true, command_timeout: 0.5, realtime_priority: 50, marker_period: 0.02}
     wait_for_recorder: false
     integrator: {method: DOPRI5, rtol: 1.0e-06, atol: 1.0e-09, max_step: 0.000125}

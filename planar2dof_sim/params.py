@@ -224,10 +224,12 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('plant.real_time_factor', 1.0, '',
               'realtime and free_running: sim time per wall time the plant aims at (0.5: half '
               'speed, 2: twice as fast)', minimum=0.0, minimum_inclusive=False, maximum=100.0),
-    ParamSpec('plant.wait_for_controllers', False, '',
-              'realtime and free_running: before stepping, wait until a controller answered '
-              'step 0 for every joint (launch.sh sets it; lockstep always waits)',
-              choices=(True, False)),
+    ParamSpec('plant.wait_for_controllers', 0, 'nodes',
+              'controller nodes (publishers of effort_commands) to wait for before step 0; '
+              'then realtime and free_running also wait until every joint answered step 0 '
+              '(launch.sh passes its number of controllers; 0: start at once; lockstep waits '
+              "for every joint's answer to each step either way)",
+              minimum=0, maximum=1000, integer=True),
     ParamSpec('plant.max_command_age', 5, 'control periods',
               'free_running: warn when an applied command answered a state older than this',
               minimum=0, maximum=100000, integer=True),

@@ -100,7 +100,8 @@ class Plant(Node):
                                 self.values['plant.command_timeout'],
                                 stepped=not self.free_running,
                                 live=self.joint_names if self.lockstep else ())
-        self.wait_for_controllers = self.lockstep or self.values['plant.wait_for_controllers']
+        self.controllers = self.values['plant.wait_for_controllers']
+        self.wait_for_controllers = self.lockstep or self.controllers > 0
         # Wall time per control step of the realtime modes [s].
         self.period = self.dt / self.values['plant.real_time_factor']
         self.silent = []
@@ -192,22 +193,22 @@ class Plant(Node):
 
     def _required_subscribers(self, topic_name):
         recorder = 1 if self.values['wait_for_recorder'] else 0
-        controllers = self.wait_for_controllers
         if topic_name == interface.JOINT_STATES.name:
-            return controllers + recorder
+            return self.controllers + recorder
         if topic_name == interface.CLOCK.name:
-            return controllers + recorder
+            return int(self.controllers > 0) + recorder  # the planner
         if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
                           interface.ROBOT_DESCRIPTION.name, interface.DIAGNOSTICS.name):
             return 0  # latched, or nothing a run waits for
         return recorder
 
     def _try_start(self):
-        # A run that waits for its controllers starts once a controller and the planner are
-        # there (one controller may drive every joint); then it re-sends step 0 until every
-        # joint has answered it, so a controller discovered late still answers step 0.
-        if self.wait_for_controllers and (
-                self.count_publishers(interface.EFFORT_COMMANDS.name) < 1
+        # A run that waits for its controllers starts once they and the planner are there
+        # (a controller node may drive one joint or all): a run that began before discovery
+        # finished would spend its first seconds uncontrolled. Then it re-sends step 0 until
+        # every joint has answered it.
+        if self.controllers and (
+                self.count_publishers(interface.EFFORT_COMMANDS.name) < self.controllers
                 or self.count_publishers(interface.SETPOINT.name) < 1):
             return
         # Matched, not only discovered: a reliable writer delivers to a reader it matched.

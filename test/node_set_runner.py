@@ -109,9 +109,8 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     logs.mkdir()
     env = node_environment(domain_id)
     moved = ['-r', f'__ns:=/{namespace.strip("/")}'] if namespace else []
-    common = moved + ['-p', 'plant.mode:=lockstep', '-p', 'plant.wait_for_controllers:=true',
-                      '-p', f'run_duration:={RUN_DURATION}', '-p',
-                      f'wait_for_recorder:={str(record).lower()}'] + list(extra)
+    common = moved + ['-p', 'plant.mode:=lockstep', '-p', f'run_duration:={RUN_DURATION}',
+                      '-p', f'wait_for_recorder:={str(record).lower()}'] + list(extra)
     processes = {}
     if record:
         processes['recorder'] = start('recorder', ['recorder', '--ros-args'] + moved + [
@@ -126,7 +125,9 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
                 processes[f'pid{j}'] = start_pid(j, common, env, logs)
         else:
             processes.update(controllers(common, env, logs))
-        processes['plant'] = start('plant', ['plant', '--ros-args'] + common, env, logs)
+        controller_nodes = len(processes) - record - 1  # all but the recorder and the planner
+        processes['plant'] = start('plant', ['plant', '--ros-args'] + common + [
+            '-p', f'plant.wait_for_controllers:={controller_nodes}'], env, logs)
         if during is not None:
             wait_for_line(logs, 'plant', 'run starts', processes['plant'])
             during(processes, common, env, logs)
