@@ -33,6 +33,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = ['test/test_faults.py', 'test/test_recorder_faults.py', 'test/test_load.py',
+         'test/test_realtime.py', 'test/test_launcher.py',
          'test/test_node_set.py::test_bad_parameter_exits_2_naming_it',
          'test/test_node_set.py::test_pid_gains_change_at_run_time_and_bad_ones_are_refused']
 

@@ -196,3 +196,25 @@ def max_error_deg(states, values):
     q = np.array([states[k][0] for k in steps])
     q_des = np.array([plan.sample(k * values['control_period'])[0] for k in steps])
     return np.degrees(np.max(np.abs(q_des - q), axis=0))
+
+
+def run_with_flood(tmp_path, domain_id, flood, sent, extra=()):
+    """
+    Run the node set while a thread of this process floods it; return (bag, codes, logs).
+
+    :param flood: callable(domain_id, stop_event, sent) publishing until the event is set,
+        started once the plant has started the run
+    :param sent: the flood's own record of what it sent, handed to it
+    :param extra: further ``--ros-args`` for every node
+    """
+    import threading
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    stop_event = threading.Event()
+    thread = threading.Thread(target=flood, args=(domain_id, stop_event, sent))
+    try:
+        return run_node_set(tmp_path, domain_id, list(extra),
+                            lambda *_: thread.start())
+    finally:
+        stop_event.set()
+        if thread.is_alive():
+            thread.join(10)

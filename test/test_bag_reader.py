@@ -24,13 +24,11 @@ from collections import Counter
 import contextlib
 import io
 import math
-import os
-import threading
 import time
 
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PointStamped
-from node_set_runner import RUN_DURATION, run_node_set
+from node_set_runner import RUN_DURATION, run_node_set, run_with_flood
 import numpy as np
 from planar2dof_sim import bag_reader, closed_loop, interface, lockstep, metrics, params
 from planar2dof_sim import report
@@ -375,20 +373,9 @@ def flood(domain_id, stop_event, sent):
 
 def test_flooded_run_gives_a_complete_report(tmp_path):
     """Prove a run flooded with foreign messages over DDS gives a whole report listing them."""
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    stop_event, sent = threading.Event(), {}
-    thread = threading.Thread(target=flood, args=(40, stop_event, sent))
-
-    def during(_processes, _common, _env, _logs):
-        thread.start()
-
-    try:
-        bag, codes, _logs = run_node_set(tmp_path, 40,
-                                         ['-p', f'run_duration:={FLOOD_DURATION}'], during)
-    finally:
-        stop_event.set()
-        if thread.is_alive():
-            thread.join(10)
+    sent = {}
+    bag, codes, _logs = run_with_flood(tmp_path, 40, flood, sent,
+                                       ['-p', f'run_duration:={FLOOD_DURATION}'])
     assert all(code == 0 for code in codes.values()), codes
     run = bag_reader.read_run(bag)
     counts = bag_message_counts(bag)

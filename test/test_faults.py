@@ -24,12 +24,11 @@ from pathlib import Path
 import shutil
 import signal
 import subprocess
-import threading
 import time
 
 from bag_checks import read_with_rosbags
-from node_set_runner import (joint_states, node_environment, run_node_set, start, start_pid,
-                             stop, wait_for_line)
+from node_set_runner import (joint_states, node_environment, run_node_set, run_with_flood,
+                             start, start_pid, stop, wait_for_line)
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 import pytest
@@ -77,20 +76,9 @@ def flood(domain_id, stop_event, sent):
 
 def test_flood_of_bad_commands_changes_nothing(tmp_path, reliability):
     """Prove 3000 bad commands per second are rejected, never applied, and the run ends."""
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    stop_event, sent = threading.Event(), [0, 0.0]  # messages, seconds of flooding
-    thread = threading.Thread(target=flood, args=(120, stop_event, sent))
-
-    def during(_processes, _common, _env, _logs):
-        thread.start()
-
-    try:
-        bag, codes, logs = run_node_set(tmp_path, 120,
-                                        ['-p', f'run_duration:={FLOOD_DURATION}'], during)
-    finally:
-        stop_event.set()
-        if thread.is_alive():
-            thread.join(10)
+    sent = [0, 0.0]  # messages, seconds of flooding
+    bag, codes, logs = run_with_flood(tmp_path, 120, flood, sent,
+                                      ['-p', f'run_duration:={FLOOD_DURATION}'])
     rate = sent[0] / sent[1]
     assert all(code == 0 for code in codes.values()), codes
     assert rate > 0.9 * FLOOD_RATE, f'the flood reached only {rate:.0f} messages/s'
