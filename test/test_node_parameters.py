@@ -84,9 +84,15 @@ def node_set(tmp_path_factory):
                 clients[key] = node.create_client(kind, f'/{target}/{service}')
                 assert clients[key].wait_for_service(timeout_sec=60.0), (
                     target, {f.name: f.read_text()[-2000:] for f in logs.glob('*.log')})
-            future = clients[key].call_async(request)
-            rclpy.spin_until_future_complete(node, future, timeout_sec=10.0)
-            return future.result()
+            # A request sent just after wait_for_service can be lost while the server still
+            # matches the client's reply reader (a DDS service race): ask again.
+            for _ in range(5):
+                future = clients[key].call_async(request)
+                rclpy.spin_until_future_complete(node, future, timeout_sec=5.0)
+                if future.done():
+                    return future.result()
+                clients[key].remove_pending_request(future)
+            raise AssertionError(f'{target} did not answer {kind.__name__} in 25 s')
 
         yield node, call, path
         node.destroy_node()

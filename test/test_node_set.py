@@ -127,9 +127,16 @@ def test_pid_gains_change_at_run_time_and_bad_ones_are_refused(reliability):
         assert setter.wait_for_service(timeout_sec=30.0) and getter.wait_for_service(10.0)
 
         def call(client, request):
-            future = client.call_async(request)
-            rclpy.spin_until_future_complete(node, future, timeout_sec=10.0)
-            return future.result()
+            # A request sent just after wait_for_service can be lost while the server still
+            # matches the client's reply reader (a DDS service race): ask again (setting the
+            # same value twice changes nothing).
+            for _ in range(5):
+                future = client.call_async(request)
+                rclpy.spin_until_future_complete(node, future, timeout_sec=5.0)
+                if future.done():
+                    return future.result()
+                client.remove_pending_request(future)
+            raise AssertionError(f'{client.srv_name} did not answer in 25 s')
 
         def set_kp(value):
             request = SetParameters.Request(parameters=[
