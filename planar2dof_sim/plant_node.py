@@ -108,7 +108,6 @@ class Plant(Node):
         self._throttle = Throttle()
         self._age_throttle = Throttle()
         self.done = False
-        self.completed = False
         self.markers = ArmMarkers(self.chain)
         self.messages = StepMessages(self.joint_names)
         self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
@@ -421,7 +420,6 @@ class Plant(Node):
         self._topic_publishers[interface.DIAGNOSTICS.name].publish(array)
 
     def _finish(self):
-        self.completed = True
         self.done = self.values['plant.exit_when_done']
         self._topic_publishers[interface.RUN_COMPLETE.name].publish(Bool(data=True))
         self._throttle = Throttle()
