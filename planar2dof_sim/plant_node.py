@@ -333,6 +333,8 @@ class Plant(Node):
         else:
             if not self.lockstep:
                 self.period_clock.tick(now)
+            elif self.silent:  # every joint answered: say so now, the run may end first
+                self._watch([], '')
             self.applied = self.gate.efforts(self.step)
         try:
             self.state = self.integrator.step(self.state, self.applied, self.step * self.dt,
