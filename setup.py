@@ -47,7 +47,7 @@ setup(
             'pid = planar2dof_sim.pid_node:main',
             'run_summary = planar2dof_sim.run_summary:main',
             'recorder = planar2dof_sim.recorder_node:main',
-            'bag_repair = planar2dof_sim.bag_repair:main',
+            'bag_repair = planar2dof_sim.bag.repair:main',
             'report = planar2dof_sim.report:main',
         ],
     },

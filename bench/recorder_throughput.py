@@ -319,7 +319,7 @@ def trial(rate, seconds=4.0, domain_id=DEFAULT_DOMAIN_ID, compression='zstd',
         and main_thread_ over the publishing), recorder_cpu_share (all threads, CPU s per s).
     :raises RuntimeError: a process failed or timed out (both are stopped anyway).
     """
-    from planar2dof_sim.bag import bag_message_counts
+    from planar2dof_sim.bag.writer import bag_message_counts
     if not os.access(RECORDER, os.X_OK):
         raise RuntimeError(f'{RECORDER} is missing: run scripts/setup.sh (colcon build)')
     folder = tempfile.mkdtemp(prefix='recorder_throughput_')

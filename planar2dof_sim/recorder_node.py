@@ -69,7 +69,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 
-from . import bag, interface
+from . import interface
+from .bag import writer as bag_writer
 from .node_main import bounded_spin, freeze_start_up_objects, init
 from .params import ParameterError
 
@@ -215,7 +216,7 @@ class Recorder(Node):
                 raise ParameterError(f'topics: {name!r} is listed {names.count(name)} times; '
                                      'list each topic once')
         low, high = CHUNK_SIZE_RANGE
-        chunk_size = self._declare('chunk_size', bag.DEFAULT_CHUNK_SIZE,
+        chunk_size = self._declare('chunk_size', bag_writer.DEFAULT_CHUNK_SIZE,
                                    'MCAP chunk size [bytes]', f'an integer in {low} … {high}')
         if not _is_int(chunk_size) or not low <= chunk_size <= high:
             raise _refuse('chunk_size', chunk_size, _is_int(chunk_size),
@@ -253,10 +254,10 @@ class Recorder(Node):
         topics = [table[name] for name in names]
         for topic in topics:
             # Fails on a missing .msg file before the bag directory exists, not after.
-            bag.message_definition(topic.type_name)
+            bag_writer.message_definition(topic.type_name)
         try:
-            self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression,
-                                      fsync_every=fsync_every)
+            self._bag = bag_writer.BagWriter(bag_path, chunk_size=chunk_size,
+                                             compression=compression, fsync_every=fsync_every)
         except OSError as error:
             # FileExistsError also comes from a parent that is a file, not a directory.
             if isinstance(error, FileExistsError) and os.path.lexists(bag_path):
@@ -265,7 +266,8 @@ class Recorder(Node):
             raise ParameterError(f'bag_path = {bag_path!r} cannot be created: {error}') from None
         for topic in topics:
             name = self.resolve_topic_name(topic.name)
-            self._bag.add_topic(name, topic.type_name, bag.QosDescription.from_rclpy(topic.qos))
+            self._bag.add_topic(name, topic.type_name,
+                                bag_writer.QosDescription.from_rclpy(topic.qos))
             subscription = self.create_subscription(
                 topic.type, topic.name, functools.partial(self._receive, name),
                 self._subscription_qos(topic.qos), raw=True)
@@ -291,7 +293,7 @@ class Recorder(Node):
 
     @property
     def write_error(self):
-        """Return the planar2dof_sim.bag.BagWriteError that ended the recording, or None."""
+        """Return the bag.writer.BagWriteError that ended the recording, or None."""
         return self._bag.error
 
     def _receive(self, topic, cdr_bytes):
@@ -369,7 +371,7 @@ class Recorder(Node):
                 if self.write_error is None:
                     self._drain()
                     self._bag.close()
-            except bag.BagWriteError:
+            except bag_writer.BagWriteError:
                 pass  # the bag keeps it: write_error
         counts = self.counts()
         listing = ', '.join(f'{name}: {count}' for name, count in counts.items())
@@ -400,7 +402,7 @@ def main(args=None):
     except ValueError as error:  # from init: the launcher variable
         print(f'recorder: {error}', file=sys.stderr)
         status = EXIT_BAD_PARAMETER
-    except bag.BagWriteError:
+    except bag_writer.BagWriteError:
         pass  # from a callback; the node keeps it and it is logged below
     finally:
         if node is not None:

@@ -16,7 +16,7 @@
 ``report``: the paper's Figs. 4–12, diagnostic plots, an arm animation and report.md of a run.
 
 Reads a bag of the node set (rosbag2 layout, MCAP storage) once, through
-:mod:`planar2dof_sim.bag_reader`, and writes the PNGs (800 × 500 px), ``arm.gif`` and
+:mod:`planar2dof_sim.bag.reader`, and writes the PNGs (800 × 500 px), ``arm.gif`` and
 ``report.md`` into one folder. A topic the bag lacks skips the figures that need it, with one
 line on stderr; messages the reader skipped (another shape than the node set's, repeated
 stamps) are listed in report.md and on stderr, and the rest makes the figures and tables.
@@ -42,7 +42,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import assembly, interface
-from .bag_reader import read_run, skipped_lines as skipped_message_lines
+from .bag.reader import read_run, skipped_lines as skipped_message_lines
 from .kinematics import chain_points, planar_forward_kinematics
 from .metrics import degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
 from .pid import GAIN_FIELDS
@@ -77,7 +77,7 @@ class RunData:
     :ivar parameter_note: why the parameters may not be the run's own (None: they are)
     :ivar run: :func:`planar2dof_sim.run_summary.run_arrays` result (None without usable
         /joint_states): angles [rad], times [s]
-    :ivar streams: {topic: :class:`planar2dof_sim.bag_reader.Stream`} of the per-step topics
+    :ivar streams: {topic: :class:`planar2dof_sim.bag.reader.Stream`} of the per-step topics
     :ivar unusable: {topic: reason} of topics present but not usable
     :ivar seen: every topic with messages in the bag
     :ivar skipped: {(topic, reason): count} of the messages the bag reader left out
@@ -137,7 +137,7 @@ def is_bag(path):
 
 def load_data(path):
     """
-    Read a bag into a :class:`RunData`, in one pass (:func:`planar2dof_sim.bag_reader.read_run`).
+    Read a bag into a :class:`RunData`, in one pass (:func:`planar2dof_sim.bag.reader.read_run`).
 
     :raises OSError, ValueError, KeyError, McapError: the bag cannot be read
     """

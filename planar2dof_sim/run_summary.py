@@ -18,7 +18,7 @@
 :usage: ``run_summary BAG_DIR [--params FILE]``
 
 Prints, after the summary, the messages the bag reader skipped, per topic and reason
-(:mod:`planar2dof_sim.bag_reader`).
+(:mod:`planar2dof_sim.bag.reader`).
 """
 
 import argparse
@@ -29,13 +29,13 @@ from mcap.exceptions import McapError
 import numpy as np
 
 from . import interface, params
-from .bag_reader import read_run, skipped_lines
+from .bag.reader import read_run, skipped_lines
 from .metrics import table3_lines, tracking_errors
 
 
 def run_arrays(bag):
     """
-    Return the per-step arrays of a run from a :func:`planar2dof_sim.bag_reader.read_run` result.
+    Return the per-step arrays of a run from a :func:`planar2dof_sim.bag.reader.read_run` result.
 
     :param bag: the RunBag (one message per step, skipped messages left out)
     :return: dict with ``t`` [s], ``q`` [rad], ``q_des`` [rad] (rows matched by stamp, with

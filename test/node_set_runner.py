@@ -28,7 +28,7 @@ import time
 
 from ament_index_python.packages import get_package_prefix
 from planar2dof_sim import interface, lockstep
-from planar2dof_sim.bag_reader import read_run
+from planar2dof_sim.bag.reader import read_run
 
 # The executables of the package the ament index finds (the sourced install), wherever the
 # workspace is: <prefix>/lib/planar2dof_sim.
@@ -165,7 +165,7 @@ def published_and_recorded(bag, logs):
     subscriber, which counts a re-sent step again; PIDs: commands; planner: setpoint
     windows), recorded ones from the bag's index.
     """
-    from planar2dof_sim.bag import bag_message_counts
+    from planar2dof_sim.bag.writer import bag_message_counts
     import re
 
     def number(name, pattern):

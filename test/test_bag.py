@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Tests of planar2dof_sim.bag: bags it writes are read back by rosbags, mcap_ros2 and itself.
+Tests of planar2dof_sim.bag.writer: bags it writes are read back by rosbags, mcap_ros2 and itself.
 
 The messages are real ones: their CDR bytes are captured from an rclpy publisher through a
 raw subscription in this process, exactly as a recorder receives them.
@@ -32,7 +32,7 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 from mcap_ros2._dynamic import generate_dynamic
 from mcap_ros2.decoder import DecoderFactory
-from planar2dof_sim import bag
+from planar2dof_sim.bag import writer as bag_writer
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -63,7 +63,7 @@ START_NS = 1_700_000_000_000_000_000
 STEP_NS = 1_000_000
 TIMEOUT_S = 10.0
 LATCHED = '/bag_test/robot_description'
-LATCHED_QOS = bag.QosDescription('reliable', 'transient_local', 'keep_last', 1)
+LATCHED_QOS = bag_writer.QosDescription('reliable', 'transient_local', 'keep_last', 1)
 
 
 def _joint_state(i):
@@ -183,8 +183,8 @@ def captured(tmp_path_factory):
             endpoint = node.get_publishers_info_by_topic(topic)[0]
             result[topic] = {
                 'type': type_name,
-                'qos': bag.QosDescription.from_rclpy(publisher.qos_profile),
-                'discovered_qos': bag.QosDescription.from_rclpy(endpoint.qos_profile),
+                'qos': bag_writer.QosDescription.from_rclpy(publisher.qos_profile),
+                'discovered_qos': bag_writer.QosDescription.from_rclpy(endpoint.qos_profile),
                 'messages': messages,
                 'raw': received,
             }
@@ -204,7 +204,7 @@ def captured(tmp_path_factory):
 
 def _write_bag(path, captured, **options):
     """Write all captured messages, topics interleaved, log times increasing by STEP_NS."""
-    with bag.BagWriter(path, **options) as writer:
+    with bag_writer.BagWriter(path, **options) as writer:
         for topic, sample in captured.items():
             writer.add_topic(topic, sample['type'], sample['qos'])
         time_ns = START_NS
@@ -241,7 +241,7 @@ def test_joint_state_definition_is_own_text_then_header_then_time():
     Each section is the installed .msg file verbatim, each dependency appears once, and
     mcap_ros2's schema parser (an independent implementation) builds decoders from it.
     """
-    definition = bag.message_definition('sensor_msgs/msg/JointState')
+    definition = bag_writer.message_definition('sensor_msgs/msg/JointState')
     sections = _sections(definition)
     assert [name for name, _ in sections] == [None, 'std_msgs/Header', 'builtin_interfaces/Time']
     assert sections[0][1] == _msg_file('sensor_msgs/msg/JointState')
@@ -265,7 +265,7 @@ def test_nested_definitions_list_every_dependency_once(type_name):
     rosbags generates its own concatenated definition from its built-in Jazzy types; its
     MSG: sections are an independent resolution of the dependency tree.
     """
-    names = [name for name, _ in _sections(bag.message_definition(type_name))[1:]]
+    names = [name for name, _ in _sections(bag_writer.message_definition(type_name))[1:]]
     assert len(names) == len(set(names))
     reference, _ = get_typestore(Stores.ROS2_JAZZY).generate_msgdef(type_name, ros_version=2)
     assert set(names) == {name for name, _ in _sections(reference)[1:]}
@@ -273,7 +273,7 @@ def test_nested_definitions_list_every_dependency_once(type_name):
         assert set(names) == {'std_msgs/Header', 'builtin_interfaces/Time',
                               'geometry_msgs/Pose', 'geometry_msgs/Point',
                               'geometry_msgs/Quaternion'}
-    for name, text in _sections(bag.message_definition(type_name))[1:]:
+    for name, text in _sections(bag_writer.message_definition(type_name))[1:]:
         assert text == _msg_file(name.replace('/', '/msg/'))
 
 
@@ -305,18 +305,18 @@ def test_definition_field_type_rules(tmp_path, monkeypatch):
     monkeypatch.setenv('AMENT_PREFIX_PATH',
                        str(tmp_path) + os.pathsep + os.environ.get('AMENT_PREFIX_PATH', ''))
 
-    definition = bag.message_definition(f'{package}/msg/Outer')
+    definition = bag_writer.message_definition(f'{package}/msg/Outer')
 
     # Depth first with each level sorted, as rosbag2 orders them.
     assert [name for name, _ in _sections(definition)] == [
         None, f'{package}/Inner', 'builtin_interfaces/Time', 'std_msgs/Header']
     assert definition.startswith(outer + SEPARATOR + f'MSG: {package}/Inner\n' + inner)
     (share / package / 'msg' / 'Outer.msg').unlink()
-    assert bag.message_definition(f'{package}/msg/Outer') == definition
+    assert bag_writer.message_definition(f'{package}/msg/Outer') == definition
     with pytest.raises(LookupError, match='Missing'):
-        bag.message_definition(f'{package}/msg/Missing')
+        bag_writer.message_definition(f'{package}/msg/Missing')
     with pytest.raises(LookupError, match='no_such_package'):
-        bag.message_definition('no_such_package/msg/Thing')
+        bag_writer.message_definition('no_such_package/msg/Thing')
 
 
 def test_round_trip_with_rosbags(tmp_path, captured):
@@ -348,7 +348,7 @@ def test_round_trip_with_rosbags(tmp_path, captured):
             assert_same_fields(expected, actual, topic)
     info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert {t['topic_metadata']['name']: t['message_count']
-            for t in info['topics_with_message_count']} == bag.bag_message_counts(path)
+            for t in info['topics_with_message_count']} == bag_writer.bag_message_counts(path)
     assert info['version'] == 9 and info['ros_distro'] == 'jazzy'
     assert info['relative_file_paths'] == ['round_trip_0.mcap']
     assert info['files'][0]['message_count'] == info['message_count'] == total
@@ -365,7 +365,7 @@ def test_round_trip_with_mcap_ros2(tmp_path, captured):
         assert 'planar2dof_sim' in reader.get_header().library
         for schema, channel, message, value in reader.iter_decoded_messages():
             assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
-            assert schema.data.decode() == bag.message_definition(schema.name)
+            assert schema.data.decode() == bag_writer.message_definition(schema.name)
             assert message.publish_time == message.log_time - 7
             decoded[channel.topic].append(value)
     for topic, sample in captured.items():
@@ -383,8 +383,8 @@ def test_round_trip_with_read_bag(tmp_path, captured):
         for topic, sample in captured.items():
             expected.append((topic, sample['type'], time_ns, sample['raw'][i]))
             time_ns += STEP_NS
-    assert list(bag.read_bag(path)) == expected
-    assert bag.bag_message_counts(path) == {topic: MESSAGES_PER_TOPIC for topic in captured}
+    assert list(bag_writer.read_bag(path)) == expected
+    assert bag_writer.bag_message_counts(path) == {topic: MESSAGES_PER_TOPIC for topic in captured}
 
 
 def test_latched_qos_survives_round_trip(tmp_path, captured):
@@ -425,11 +425,11 @@ def test_other_qos_values_round_trip(tmp_path, captured):
     assert (discovered.history, discovered.depth) == ('unknown', 0)
     assert discovered.durability == 'transient_local'
     cases = {
-        '/best_effort': bag.QosDescription('best_effort', 'volatile', 'keep_all', 0),
+        '/best_effort': bag_writer.QosDescription('best_effort', 'volatile', 'keep_all', 0),
         '/discovered': discovered,
     }
     raw = captured[LATCHED]['raw'][0]
-    with bag.BagWriter(tmp_path / 'qos') as writer:
+    with bag_writer.BagWriter(tmp_path / 'qos') as writer:
         for topic, qos in cases.items():
             writer.add_topic(topic, 'std_msgs/msg/String', qos)
             writer.write(topic, raw, START_NS)
@@ -440,9 +440,9 @@ def test_other_qos_values_round_trip(tmp_path, captured):
     assert got['/best_effort'].history == QosHistory.KEEP_ALL
     assert got['/discovered'].history == QosHistory.UNKNOWN
     with pytest.raises(ValueError, match='reliability'):
-        bag.QosDescription(reliability='sometimes')
+        bag_writer.QosDescription(reliability='sometimes')
     with pytest.raises(ValueError, match='depth'):
-        bag.QosDescription(depth=0)
+        bag_writer.QosDescription(depth=0)
 
 
 def test_existing_bag_directory_is_refused(tmp_path):
@@ -451,15 +451,15 @@ def test_existing_bag_directory_is_refused(tmp_path):
     existing.mkdir()
     (existing / 'metadata.yaml').write_text('precious')
     with pytest.raises(FileExistsError, match=str(existing)):
-        bag.BagWriter(existing)
+        bag_writer.BagWriter(existing)
     assert (existing / 'metadata.yaml').read_text() == 'precious'
 
 
 def test_empty_bag_closed_twice_is_readable(tmp_path):
     """A bag without messages is complete and readable; close() twice is harmless."""
     path = tmp_path / 'nested' / 'empty'
-    writer = bag.BagWriter(path, compression='none')
-    writer.add_topic('/idle', 'std_msgs/msg/String', bag.QosDescription())
+    writer = bag_writer.BagWriter(path, compression='none')
+    writer.add_topic('/idle', 'std_msgs/msg/String', bag_writer.QosDescription())
     writer.close()
     writer.close()
     with pytest.raises(RuntimeError, match='closed'):
@@ -471,14 +471,14 @@ def test_empty_bag_closed_twice_is_readable(tmp_path):
         assert reader.message_count == 0
         assert [(c.topic, c.msgcount) for c in reader.connections] == [('/idle', 0)]
         assert list(reader.messages()) == []
-    assert list(bag.read_bag(path)) == []
-    assert bag.bag_message_counts(path) == {'/idle': 0}
+    assert list(bag_writer.read_bag(path)) == []
+    assert bag_writer.bag_message_counts(path) == {'/idle': 0}
 
 
 def test_close_during_write_finishes_after_it(tmp_path, captured, monkeypatch):
     """close() from a signal handler interrupting write() completes once write() returns."""
     raw = captured[LATCHED]['raw'][0]
-    writer = bag.BagWriter(tmp_path / 'interrupted')
+    writer = bag_writer.BagWriter(tmp_path / 'interrupted')
     writer.add_topic('/t', 'std_msgs/msg/String', LATCHED_QOS)
     add_message = Writer.add_message
 
@@ -490,7 +490,7 @@ def test_close_during_write_finishes_after_it(tmp_path, captured, monkeypatch):
     monkeypatch.setattr(Writer, 'add_message', interrupted)
     writer.write('/t', raw, START_NS)
     assert (tmp_path / 'interrupted' / 'metadata.yaml').exists()
-    assert list(bag.read_bag(tmp_path / 'interrupted')) == [
+    assert list(bag_writer.read_bag(tmp_path / 'interrupted')) == [
         ('/t', 'std_msgs/msg/String', START_NS, raw)]
     writer.close()
 
@@ -513,6 +513,6 @@ def test_chunk_size_is_respected(tmp_path, captured):
     largest = max(len(raw) for sample in captured.values() for raw in sample['raw'])
     assert all(chunk.uncompressed_size <= chunk_size + largest + 64
                for chunk in small_chunks[1:])
-    assert list(bag.read_bag(small)) == list(bag.read_bag(large))
+    assert list(bag_writer.read_bag(small)) == list(bag_writer.read_bag(large))
     with pytest.raises(ValueError, match='chunk_size'):
-        bag.BagWriter(tmp_path / 'bad', chunk_size=0)
+        bag_writer.BagWriter(tmp_path / 'bad', chunk_size=0)

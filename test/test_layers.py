@@ -36,7 +36,7 @@ LAYERS = (
                  'params', 'assembly', 'closed_loop', 'metrics', 'pacing', 'commands'}),
     ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params',
              'urdf'}),
-    ('bag', {'bag', 'bag_reader', 'bag_repair'}),
+    ('bag', {'bag'}),
     ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'simulate',
              'run_summary', 'report'}),
 )
@@ -51,8 +51,8 @@ MAX_LINES = 400
 #: Files kept over MAX_LINES, with the one job each does.
 SINGLE_JOB = {
     'plant_node.py': 'the plant node: its lockstep/realtime state machine around one model',
-    'bag.py': 'the MCAP bag writer (rosbag2 layout, metadata, QoS, crash-safe chunks)',
-    'bag_reader.py': 'the one bag reader: every run topic decoded, checked and counted',
+    'bag/writer.py': 'the MCAP bag writer (rosbag2 layout, metadata, QoS, crash-safe chunks)',
+    'bag/reader.py': 'the one bag reader: every run topic decoded, checked and counted',
     'recorder_node.py': 'the recorder node: subscriptions, parameters and its bag',
     'report.py': 'the report of a bag: figures, tables and report.md',
     'params.py': 'the parameter schema and its validator',

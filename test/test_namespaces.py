@@ -30,9 +30,10 @@ import xml.etree.ElementTree as ElementTree
 
 from node_set_runner import BIN, joint_states, RUN_DURATION, run_node_set
 import numpy as np
-from planar2dof_sim import bag_reader, closed_loop, interface, params
-from planar2dof_sim.bag import bag_message_counts, BagWriter, QosDescription, read_bag
-from planar2dof_sim.bag_reader import read_run
+from planar2dof_sim import closed_loop, interface, params
+from planar2dof_sim.bag import reader as bag_reader
+from planar2dof_sim.bag.reader import read_run
+from planar2dof_sim.bag.writer import bag_message_counts, BagWriter, QosDescription, read_bag
 from planar2dof_sim.urdf import urdf_text
 import pytest
 from rclpy.serialization import deserialize_message

@@ -28,7 +28,7 @@ from bag_checks import read_with_rosbags
 from node_set_runner import BIN, joint_states, node_environment, RUN_DURATION, run_node_set
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
-from planar2dof_sim.bag import bag_message_counts
+from planar2dof_sim.bag.writer import bag_message_counts
 
 
 def test_every_node_exits_cleanly(two_runs):

@@ -17,7 +17,7 @@ Tests of the recorder node: the installed executable, real DDS on loopback, real
 
 The recorder runs as a subprocess with its own ROS_DOMAIN_ID (151…159 belong to this file);
 an in-test node publishes to it, a signal stops it, and the bag is read back with rosbags
-and mcap_ros2, two readers independent of planar2dof_sim.bag. No process outlives a test.
+and mcap_ros2, two readers independent of planar2dof_sim.bag.writer. No process outlives a test.
 """
 
 import os
@@ -35,8 +35,8 @@ from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
-from planar2dof_sim import bag
 from planar2dof_sim import interface
+from planar2dof_sim.bag import writer as bag_writer
 from planar2dof_sim.recorder_node import Recorder
 import pytest
 import rclpy
@@ -315,7 +315,7 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
     assert (f'recorded {sum(expected_counts.values())} messages: {{{listing}}} to {path}'
             in recorder.output)
     assert 'Traceback' not in recorder.output and 'ERROR' not in recorder.output
-    assert bag.bag_message_counts(path) == expected_counts
+    assert bag_writer.bag_message_counts(path) == expected_counts
 
     messages, times, connections = read_with_rosbags(path)
     assert {topic: c.msgcount for topic, c in connections.items()} == expected_counts

@@ -34,9 +34,9 @@ import time
 from bag_checks import assert_same_fields
 from bag_checks import read_with_rosbags
 from mcap.reader import make_reader
-from planar2dof_sim import bag
-from planar2dof_sim import bag_repair
 from planar2dof_sim import interface
+from planar2dof_sim.bag import repair as bag_repair
+from planar2dof_sim.bag import writer as bag_writer
 from planar2dof_sim.params import ParameterError
 from planar2dof_sim.recorder_node import EXIT_WRITE_ERROR
 from planar2dof_sim.recorder_node import FLUSH_INTERVAL_DEFAULT
@@ -240,7 +240,7 @@ def test_sigkill_then_bag_repair_loses_at_most_the_bound(domain_id, parameters, 
     assert repair.returncode == 0, repair.stdout + repair.stderr
     assert (path / f'{path.name}_0.mcap.damaged').is_file()
     recovered = _assert_prefix(sent, path)
-    assert bag.bag_message_counts(path) == _recovered_counts(repair.stdout)
+    assert bag_writer.bag_message_counts(path) == _recovered_counts(repair.stdout)
     assert all(0 <= count - recovered[topic] <= 1  # the warm-up message
                for topic, count in _recovered_counts(repair.stdout).items())
     lost = {topic: KILL_STEPS - count for topic, count in recovered.items()}
@@ -307,7 +307,8 @@ def test_disk_full_exits_3_and_leaves_a_repairable_prefix(tmp_path, start_record
     reliability('disk full while recording', f'RLIMIT_FSIZE of {limit // 1024} KiB on the '
                 'recorder', 'one error line naming the bag and "[Errno 27] File too large", '
                 'exit 3; bag_repair rebuilt the bag up to its last complete chunk',
-                f'{taken - sum(bag.bag_message_counts(path).values())} taken but not written')
+                f'{taken - sum(bag_writer.bag_message_counts(path).values())} '
+                'taken but not written')
 
 
 def test_memory_stays_bounded_and_nothing_drops(tmp_path, start_recorder, ros_domain,
@@ -363,14 +364,15 @@ def test_fsync_every_nth_chunk(fsync_every, tmp_path, monkeypatch):
     monkeypatch.setattr(os, 'fsync', synced.append)
     raw = serialize_message(_message('/energy', 1, [0.0] * 30))  # 256 bytes of doubles
     path = tmp_path / 'synced'
-    writer = bag.BagWriter(path, chunk_size=4096, compression='none', fsync_every=fsync_every)
+    writer = bag_writer.BagWriter(path, chunk_size=4096, compression='none',
+                                  fsync_every=fsync_every)
     writer.add_topic('/energy', interface.ENERGY.type_name,
-                     bag.QosDescription.from_rclpy(interface.ENERGY.qos))
+                     bag_writer.QosDescription.from_rclpy(interface.ENERGY.qos))
     for i in range(100):
         writer.write('/energy', raw, 1_000 + i)
     writer.flush()
     writer.write('/energy', raw, 2_000)  # in the next chunk, which nothing ends
-    with bag.BagWriter(tmp_path / 'copy') as copy:
+    with bag_writer.BagWriter(tmp_path / 'copy') as copy:
         assert bag_repair.recover(path / 'synced_0.mcap', copy) == (
             {'/energy': 100}, 'the file ends without its summary')
     writer.close()
@@ -395,9 +397,9 @@ def test_bag_repair_refuses_a_directory_without_mcap(tmp_path):
 def test_bag_repair_leaves_a_complete_bag_alone(tmp_path):
     """A closed bag is reported complete (exit 0) and left byte for byte as it was."""
     path = tmp_path / 'complete'
-    with bag.BagWriter(path) as writer:
+    with bag_writer.BagWriter(path) as writer:
         writer.add_topic('/energy', interface.ENERGY.type_name,
-                         bag.QosDescription.from_rclpy(interface.ENERGY.qos))
+                         bag_writer.QosDescription.from_rclpy(interface.ENERGY.qos))
         writer.write('/energy', serialize_message(_message('/energy', 1)), 1_000)
     before = {child.name: child.read_bytes() for child in path.iterdir()}
     repair = _bag_repair(path)

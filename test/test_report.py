@@ -25,7 +25,7 @@ import math
 
 from bag_checks import read_with_rosbags
 from PIL import Image
-from planar2dof_sim.bag import BagWriter, QosDescription, read_bag
+from planar2dof_sim.bag.writer import BagWriter, QosDescription, read_bag
 from planar2dof_sim.report import main
 import pytest
 

@@ -45,8 +45,8 @@ import tempfile
 import numpy as np
 from rclpy.serialization import deserialize_message
 
-from . import interface, lockstep, params
-from .bag import read_bag
+from .writer import read_bag
+from .. import interface, lockstep, params
 
 #: Reasons a message is skipped, as report.md and run_summary print them.
 OTHER_TYPE = 'other message type than the topic has in the node set'

@@ -21,7 +21,7 @@ A recorder killed (SIGKILL, a crash) or stopped by a write error leaves ``<dir>/
 without summary and index, and no ``metadata.yaml``. The records of such a file are still readable
 from its start: mcap's non-seeking StreamReader reads them, checking each chunk's CRC, until
 the first incomplete one. They are copied into a new file with
-:class:`planar2dof_sim.bag.BagWriter`: the same schemas, channels (metadata byte for byte, so
+:class:`.writer.BagWriter`: the same schemas, channels (metadata byte for byte, so
 the offered QoS strings rosbags compares stay identical) and messages (times, sequence numbers,
 bytes), then the summary, index and ``metadata.yaml`` a finished recording has. The damaged
 original is kept as ``<name>_0.mcap.damaged``; the counts of recovered messages per topic are
@@ -47,7 +47,7 @@ from mcap.records import Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import MCAP0_MAGIC
 
-from . import bag
+from .writer import BagWriter
 
 #: Suffix of the damaged original, kept next to the rebuilt file.
 DAMAGED_SUFFIX = '.damaged'
@@ -70,7 +70,7 @@ def recover(mcap_path, writer):
     Copy the records of a possibly truncated MCAP file into a bag, up to the first bad one.
 
     :param mcap_path: The (damaged) rosbag2 MCAP file.
-    :param writer: An open planar2dof_sim.bag.BagWriter; every channel becomes a topic.
+    :param writer: An open planar2dof_sim.bag.writer.BagWriter; every channel becomes a topic.
 
     :returns: ({topic: messages copied}, why reading stopped: None after the footer).
     """
@@ -128,7 +128,7 @@ def main(argv=None):
     try:
         scratch = tempfile.mkdtemp(prefix='.bag_repair-', dir=path)
         try:
-            with bag.BagWriter(os.path.join(scratch, name)) as writer:
+            with BagWriter(os.path.join(scratch, name)) as writer:
                 counts, stopped = recover(mcap_path, writer)
             os.replace(mcap_path, damaged)
             for rebuilt in (file_name, _METADATA_FILE):

@@ -29,7 +29,7 @@ because it outgrew `chunk_size` or because :meth:`BagWriter.flush` ended it earl
 the operating system at once, and every `fsync_every`-th one is also forced to the disk. A
 process killed outright (SIGKILL) thus leaves an MCAP file without summary whose complete
 chunks a non-seeking reader still reads; only the chunk being filled is lost, and
-:mod:`planar2dof_sim.bag_repair` makes a complete bag of the rest. A write error (a full disk)
+:mod:`planar2dof_sim.bag.repair` makes a complete bag of the rest. A write error (a full disk)
 raises :class:`BagWriteError` and closes the bag for good, leaving the same kind of file.
 """
 
@@ -277,7 +277,7 @@ class BagWriter:
     ``metadata.yaml`` does not exist.
 
     Once a call has raised BagWriteError, the bag is closed: it is left without summary and
-    metadata.yaml (see :mod:`planar2dof_sim.bag_repair`) and later calls raise RuntimeError.
+    metadata.yaml (see :mod:`planar2dof_sim.bag.repair`) and later calls raise RuntimeError.
     """
 
     def __init__(self, path, chunk_size=DEFAULT_CHUNK_SIZE, compression=DEFAULT_COMPRESSION,
