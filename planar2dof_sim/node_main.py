@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The ``main()`` of the plant, trajectory and pid nodes, written once (the recorder uses its parts).
+The ``main()`` of every node (plant, trajectory, pid, recorder), written once: :func:`run`.
 
 The pattern of ros2/examples ``rclpy/topics`` (init, build the node, spin, leave quietly on
 SIGINT/SIGTERM), except for how a signal ends the spin: it only requests a stop
@@ -44,6 +44,8 @@ from rclpy.signals import SignalHandlerOptions
 SPIN_WAKE_PERIOD = 0.1
 #: Longest a node may take from the end of its spin to its exit [s] (see :func:`run`).
 EXIT_DEADLINE = 5.0
+#: Exit status for invalid parameters (as argparse uses for bad command lines).
+EXIT_BAD_PARAMETER = 2
 #: Environment variable with the PID of the process that started the node (launch.sh sets it).
 LAUNCHER_PID_VARIABLE = 'PLANAR2DOF_SIM_LAUNCHER_PID'
 #: Signals that request a stop (see :func:`init`).
@@ -206,30 +208,38 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
     """
     Run a node until ``spin`` returns (after a stop request: see :func:`init`); return the status.
 
-    Once the spin has ended, the node has ``exit_deadline`` to tear down and exit: a node
-    still alive then (a shutdown hang: one was seen twice in the tests) prints every
-    thread's Python stack to stderr and exits with status 1 instead of hanging on.
+    Once ``spin`` has returned (or raised), the node has ``exit_deadline`` to tear down and
+    exit: a node still alive then (a shutdown hang: one was seen twice in the tests) prints
+    every thread's Python stack to stderr and exits with status 1 instead of hanging on.
+    Work that must not be cut short (the recorder finishing its bag) belongs in ``spin``,
+    before the deadline is armed, not in the node's ``farewell``.
+
+    A ValueError while the node is built (ParameterError, TrajectoryError, a bad launcher
+    variable) is one line naming the field, ``name: <error>`` (not printed again when the
+    error carries ``logged = True``: the node logged it), and exit status 2. Raised later,
+    from a callback, it is a real error: it propagates with its traceback.
 
     :param name: executable name, prefixed to error lines
     :param make_node: callable returning the node (may raise ValueError on bad parameters)
     :param spin: callable(node) -> exit status or None
     :param args: command-line arguments for rclpy.init
     :param exit_deadline: wall time from the end of the spin to the exit [s]
-    :return: 0, the status ``spin`` returned, or 2 when the parameters (or the launcher
-        variable) were refused
+    :return: 0, the status ``spin`` returned, or :data:`EXIT_BAD_PARAMETER` when the
+        parameters (or the launcher variable) were refused
     """
     # `kill -USR1` prints every thread's Python stack to stderr: what a hung node is doing.
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     node = None
-    status = 0
     try:
-        init(args)
-        node = make_node()
+        try:
+            init(args)
+            node = make_node()
+        except ValueError as error:
+            if not getattr(error, 'logged', False):
+                print(f'{name}: {error}', file=sys.stderr)
+            return EXIT_BAD_PARAMETER
         freeze_start_up_objects()
-        status = spin(node) or 0
-    except ValueError as error:  # ParameterError, TrajectoryError: one line naming the field
-        print(f'{name}: {error}', file=sys.stderr)
-        status = 2
+        return spin(node) or 0
     finally:
         faulthandler.dump_traceback_later(exit_deadline, exit=True)
         if node is not None:
@@ -238,4 +248,3 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
             if farewell:
                 print(farewell, file=sys.stderr)
         rclpy.try_shutdown()
-    return status

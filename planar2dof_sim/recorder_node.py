@@ -62,7 +62,6 @@ import sys
 import time
 
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
@@ -71,11 +70,8 @@ from rclpy.serialization import deserialize_message
 
 from . import interface
 from .bag import writer as bag_writer
-from .node_main import bounded_spin, freeze_start_up_objects, init
+from .node_main import bounded_spin, run
 from .params import ParameterError
-
-#: Exit status for invalid parameters (as argparse uses for bad command lines).
-EXIT_BAD_PARAMETER = 2
 
 #: Accepted subscription history depths [messages]: a depth is memory held per topic only
 #: while the recorder is behind; above a million one topic could hold gigabytes.
@@ -175,6 +171,7 @@ class Recorder(Node):
         except Exception as error:
             if isinstance(error, ParameterError):
                 self.get_logger().error(str(error))
+                error.logged = True  # node_main.run prints no second line
             if self._bag is not None:
                 self._bag.close()  # an empty bag, but a readable one
             self.destroy_node()
@@ -358,8 +355,8 @@ class Recorder(Node):
         """
         Finish the bag: take pending messages (see :meth:`_drain`), then close it.
 
-        Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log, so the
-        caller can log after destroying the node: see :func:`main`. After a write error (see
+        Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log: see
+        :func:`record`, which logs the summary it returns. After a write error (see
         :attr:`write_error`, also for one while closing) the bag is left as it is.
 
         :returns: The summary line, ``recorded <total> messages: {topic: count, …} to <path>``,
@@ -379,43 +376,46 @@ class Recorder(Node):
             return f'took {sum(counts.values())} messages: {{{listing}}} before the write error'
         return f'recorded {sum(counts.values())} messages: {{{listing}}} to {self._bag.path}'
 
+    def farewell(self):
+        """Return the line printed at exit: none, :func:`record` logged the bag's summary."""
+        return ''
+
+
+def record(node):
+    """
+    Spin the recorder until a stop request or a write error, then finish its bag.
+
+    A signal or the launcher's exit ends the spin between callbacks (:func:`node_main.init`),
+    never in the middle of a bag write. The bag is finished here, with the context still
+    valid and before :func:`node_main.run` arms its exit deadline, so the deadline never cuts
+    a bag close short; it is finished too when the spin raised (then the error propagates).
+
+    :param node: the :class:`Recorder`
+    :returns: 0 after a stop request (bag finished), :data:`EXIT_WRITE_ERROR` after a write
+        error (bag incomplete).
+    """
+    try:
+        bounded_spin(node)
+    except bag_writer.BagWriteError:
+        pass  # from a callback; the node keeps it (write_error) and it is logged below
+    finally:
+        summary = node.close()
+        if node.write_error is not None:
+            node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
+                                    f'{node.bag_path} rebuilds the bag from what was '
+                                    'written')
+        node.get_logger().info(summary)
+    return EXIT_WRITE_ERROR if node.write_error is not None else 0
+
 
 def main(args=None):
     """
     Run the recorder until a signal, a write error or the launcher's exit; return the status.
 
-    A signal or the launcher's exit ends the spin between callbacks (:func:`node_main.init`),
-    never in the middle of a bag write, and the bag is finished with the context still valid.
-
     :returns: 0 after a stop request (bag finished), 2 for invalid parameters (or an invalid
         launcher variable), 3 after a write error (bag incomplete).
     """
-    node = None
-    status = 0
-    try:
-        init(args)
-        node = Recorder()
-        freeze_start_up_objects()
-        bounded_spin(node)
-    except ParameterError:
-        status = EXIT_BAD_PARAMETER  # already logged by Recorder
-    except ValueError as error:  # from init: the launcher variable
-        print(f'recorder: {error}', file=sys.stderr)
-        status = EXIT_BAD_PARAMETER
-    except bag_writer.BagWriteError:
-        pass  # from a callback; the node keeps it and it is logged below
-    finally:
-        if node is not None:
-            summary = node.close()
-            if node.write_error is not None:
-                status = EXIT_WRITE_ERROR
-                node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
-                                        f'{node.bag_path} rebuilds the bag from what was '
-                                        'written')
-            node.get_logger().info(summary)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run('recorder', Recorder, record, args)
 
 
 if __name__ == '__main__':

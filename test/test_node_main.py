@@ -86,6 +86,54 @@ def test_a_malformed_launcher_variable_is_one_line_and_exit_2():
                              'process id\n')
 
 
+#: A stand-in node whose construction (``argv[1]`` = 'build') or spin ('spin') raises ValueError.
+RAISING_SCRIPT = """
+import sys
+
+from planar2dof_sim import node_main
+
+
+class StandInNode:
+    def __init__(self):
+        if sys.argv[1] == 'build':
+            raise ValueError('gain = -1 is negative')
+
+    def farewell(self):
+        return ''
+
+    def destroy_node(self):
+        pass
+
+
+def spin(node):
+    raise ValueError('from a callback')
+
+
+sys.exit(node_main.run('stand-in', StandInNode, spin=spin))
+"""
+
+
+def run_raising(where):
+    """Return the CompletedProcess of RAISING_SCRIPT raising at ``where`` (text output)."""
+    return subprocess.run([sys.executable, '-c', RAISING_SCRIPT, where],
+                          env=node_environment(DOMAIN_ID), capture_output=True, text=True,
+                          timeout=120)
+
+
+def test_a_value_error_while_building_is_one_line_and_exit_2():
+    """Prove a refused parameter at construction is one line naming it, status 2."""
+    result = run_raising('build')
+    assert result.returncode == 2
+    assert result.stderr == 'stand-in: gain = -1 is negative\n'
+
+
+def test_a_value_error_while_spinning_is_a_real_error():
+    """Prove a ValueError from a callback is not taken for a bad parameter: traceback, 1."""
+    result = run_raising('spin')
+    assert result.returncode == 1
+    assert 'Traceback' in result.stderr and 'ValueError: from a callback' in result.stderr
+
+
 #: A real node: a timer's first callback prints 'in callback', then publishes for ``argv[1]``
 #: s of wall time (``argv[2]`` = 'sleep': it only sleeps, a callback that never returns).
 NODE_SCRIPT = """
