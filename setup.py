@@ -48,7 +48,7 @@ setup(
             'run_summary = planar2dof_sim.run_summary:main',
             'recorder = planar2dof_sim.recorder_node:main',
             'bag_repair = planar2dof_sim.bag.repair:main',
-            'report = planar2dof_sim.report:main',
+            'report = planar2dof_sim.report.cli:main',
         ],
     },
 )

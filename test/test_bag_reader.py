@@ -31,10 +31,10 @@ from geometry_msgs.msg import PointStamped
 from node_set_runner import RUN_DURATION, run_node_set, run_with_flood
 import numpy as np
 from planar2dof_sim import closed_loop, interface, lockstep, metrics, params
-from planar2dof_sim import report
 from planar2dof_sim import run_summary
 from planar2dof_sim.bag import reader as bag_reader
 from planar2dof_sim.bag.writer import bag_message_counts, BagWriter, QosDescription, read_bag
+from planar2dof_sim.report import cli as report
 import pytest
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState

@@ -54,7 +54,7 @@ SINGLE_JOB = {
     'bag/writer.py': 'the MCAP bag writer (rosbag2 layout, metadata, QoS, crash-safe chunks)',
     'bag/reader.py': 'the one bag reader: every run topic decoded, checked and counted',
     'recorder_node.py': 'the recorder node: subscriptions, parameters and its bag',
-    'report.py': 'the report of a bag: figures, tables and report.md',
+    'report/figures.py': 'the figures of a report: every PNG and the GIF, and what each needs',
     'params.py': 'the parameter schema and its validator',
 }
 

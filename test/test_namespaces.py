@@ -41,7 +41,7 @@ from rclpy.serialization import deserialize_message
 DOMAIN_ID = 80
 #: Namespace: plant.mode of its node set.
 ARMS = {'/arm1': 'lockstep', '/arm2': 'realtime'}
-#: Every figure the report writes for a complete bag (named independently of report.py).
+#: Every figure the report writes for a complete bag (named independently of report/).
 FIGURES = ('fig04_theta1.png', 'fig05_link1_cm.png', 'fig06_link1_momentum.png',
            'fig07_joint_angles.png', 'fig08_end_effector_path.png', 'fig09_arm_t0.png',
            'fig10_arm_via.png', 'fig11_arm_final.png', 'fig12_stroboscopic.png',

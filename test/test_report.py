@@ -26,7 +26,7 @@ import math
 from bag_checks import read_with_rosbags
 from PIL import Image
 from planar2dof_sim.bag.writer import BagWriter, QosDescription, read_bag
-from planar2dof_sim.report import main
+from planar2dof_sim.report.cli import main
 import pytest
 
 #: Every PNG the report writes, named here independently of the code under test.

@@ -1,0 +1,169 @@
+# Copyright 2026 The planar2dof_sim Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+report.md of a run: its parameters, Table 3, tracking errors, energy balance, the figures.
+
+Made of the same :class:`.data.RunData` the figures are, so its numbers are theirs; the
+sections a bag lacks the topics for are left out, and what was skipped is listed.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from .data import energy_terms
+from .figures import JS, SETTLE_BAND_DEG, SP
+from .. import assembly, interface
+from ..metrics import degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
+from ..pid import GAIN_FIELDS
+
+
+def run_section(data):
+    """Return the run metadata lines of report.md."""
+    v = data.bag.values
+    lines = ['## Run', '', '| item | value |', '|---|---|', f'| bag | `{data.bag.path}` |',
+             f'| namespace | `{data.bag.namespace}` |', f'| plant mode | {v["plant.mode"]} |',
+             f'| control period | {v["control_period"] * 1e3:g} ms |',
+             f'| integrator | {v["integrator.method"]} (rtol {v["integrator.rtol"]:g}, '
+             f'atol {v["integrator.atol"]:g}) |',
+             f'| gravity | {v["gravity"]:g} m/s² |',
+             f'| run duration (parameter) | {v["run_duration"]:g} s |',
+             f'| trajectory | {v["trajectory.duration"]:g} s, via at '
+             f'{", ".join(f"{x:g}" for x in v["trajectory.via_times"])} s |']
+    if data.run is not None:
+        simulated = data.end_time - data.run['t'][0]
+        wall = data.run['wall'][1] - data.run['wall'][0]
+        lines.append(f'| recorded sim time | {simulated:.3f} s ({len(data.run["t"])} steps) |')
+        if wall > 0:
+            lines.append(f'| real-time factor | {simulated / wall:.3f} (sim time / wall time '
+                         f'between the first and last {data.bag.topic(JS)} receive times, '
+                         f'{wall:.2f} s) |')
+    lines += ['', '| joint | ' + ' | '.join(f'{name} [{spec.unit}]' if spec.unit else name
+                                            for name, spec in GAIN_FIELDS.items()) + ' |',
+              '|---' * (len(GAIN_FIELDS) + 1) + '|']
+    for j in range(len(v['link.mass'])):
+        gains = assembly.pid_gains(v, j)
+        lines.append(f'| joint{j + 1} | ' + ' | '.join(
+            f'{getattr(gains, name):g}' if isinstance(getattr(gains, name), float)
+            else str(getattr(gains, name)) for name in GAIN_FIELDS) + ' |')
+    if data.bag.parameter_note:
+        lines += ['', f'**Parameters:** {data.bag.parameter_note}.']
+    return lines
+
+
+def table3_section(data):
+    """Return Table 3 of report.md: initial, set, achieved angle per joint, the paper's beside."""
+    v, achieved = data.bag.values, data.run['q'][-1]
+    lines = ['## Table 3: initial and final joint angles', '',
+             '| joint | initial | set | achieved (this run) | achieved [deg] | '
+             'achieved (paper) |', '|---|---|---|---|---|---|']
+    for j, angle in enumerate(achieved):
+        paper = (degrees_minutes(math.radians(PAPER_ACHIEVED_DEG[j]))
+                 if len(achieved) == len(PAPER_ACHIEVED_DEG) else '-')
+        lines.append(f'| θ{j + 1} | {degrees_minutes(v["trajectory.start"][j])} | '
+                     f'{degrees_minutes(v["trajectory.final"][j])} | '
+                     f'{degrees_minutes(angle)} | {math.degrees(angle):.4f} | {paper} |')
+    note = f'Achieved = last {JS} position, at t = {data.end_time:g} s'
+    if data.end_time < v['trajectory.duration']:
+        note += f', before the trajectory ends (T = {v["trajectory.duration"]:g} s)'
+    return lines + ['', note + '.']
+
+
+def last_exceedance(t, error_deg, band=SETTLE_BAND_DEG):
+    """Return the last time [s] at which |e| > band [deg], or None if it never was."""
+    outside = np.flatnonzero(np.abs(error_deg) > band)
+    return float(t[outside[-1]]) if len(outside) else None
+
+
+def tracking_section(data):
+    """Return the tracking-error table of report.md (max, RMS, final, last time outside band)."""
+    t, q_des, q = data.matched()
+    peak, rms = tracking_errors(q_des, q)
+    error = np.degrees(q_des - q)
+    band = f'{SETTLE_BAND_DEG:g}°'
+    lines = ['## Tracking error e = θ desired − θ achieved', '',
+             f'| joint | max abs error [deg] | RMS error [deg] | final error [deg] | '
+             f'last time abs error > {band} [s] |', '|---|---|---|---|---|']
+    for j in range(len(peak)):
+        last = last_exceedance(t, error[:, j])
+        lines.append(f'| θ{j + 1} | {math.degrees(peak[j]):.4f} | {math.degrees(rms[j]):.4f} | '
+                     f'{error[-1, j]:+.4f} | {"never" if last is None else f"{last:.3f}"} |')
+    return lines + ['', f'Over {len(t)} steps matched by stamp. The run ends at T, so instead '
+                    f'of a settling time the table gives the final error and the last time '
+                    f'|e| exceeded {band} (a time equal to the end means it was still outside).']
+
+
+def energy_section(data):
+    """Return the energy-balance lines of report.md: the residual at the end, relative."""
+    terms = energy_terms(data.bag.streams[interface.ENERGY.name])
+    final = {key: value[-1] for key, value in terms.items()}
+    scale = max(abs(final['stored']), abs(final['work']), abs(final['dissipated']))
+    relative = final['residual'] / scale if scale > 0 else 0.0
+    return ['## Energy balance', '',
+            f'ΔE stored = {final["stored"]:.6g} J, actuator work W = {final["work"]:.6g} J, '
+            f'dissipated = {final["dissipated"]:.6g} J; residual ΔE − (W − E dissipated) = '
+            f'{final["residual"]:.3e} J, relative {relative:.3e} (of the largest term).']
+
+
+def figures_section(written):
+    """Return the figure list of report.md: an image link and one line per figure."""
+    lines = ['## Figures', '']
+    for output in written:
+        lines += [f'**{output.name}**: {output.caption}', '',
+                  f'![{output.name}]({output.name})', '']
+    return lines
+
+
+def skipped_lines(skipped, data):
+    """Return one line per missing topic naming it and the outputs skipped for it."""
+    return [f'{data.bag.topic(topic)} {data.reason(topic)}: {", ".join(o.name for o in items)} '
+            'skipped'
+            for topic, items in skipped.items()]
+
+
+def skipped_messages_section(data):
+    """Return the table of report.md of the messages left out: topic, reason, count."""
+    return ['## Messages skipped', '',
+            'Messages in the bag without the shape the node set gives them (another '
+            'publisher, e.g. `ros2 topic pub`) and repeats of a stamp (a step the plant '
+            're-sent, and the answers to it) are left out of the tables and figures above.',
+            '', '| topic | reason | messages |', '|---|---|---|'] + [
+        f'| {data.bag.topic(topic)} | {reason} | {count} |'
+        for (topic, reason), count in data.bag.skipped.items()] + ['']
+
+
+def report_markdown(data, written, skipped, seconds):
+    """Return the text of report.md."""
+    lines = [f'# Run report: {os.path.basename(data.bag.path)}', '',
+             'Two-link planar arm after Chhillar & Narwal (2018), recorded by the planar2dof_sim '
+             'node set.', '']
+    sections = [run_section]
+    if data.run is not None:
+        sections.append(table3_section)
+    if data.available(SP):
+        sections.append(tracking_section)
+    if data.available(interface.ENERGY.name):
+        sections.append(energy_section)
+    for section in sections:
+        lines += section(data) + ['']
+    lines += figures_section(written)
+    if data.bag.skipped:
+        lines += skipped_messages_section(data)
+    if skipped:
+        lines += ['## Skipped', ''] + [f'- {line}' for line in skipped_lines(skipped, data)]
+        lines.append('')
+    lines.append(f'Report written in {seconds:.1f} s.')
+    return '\n'.join(lines) + '\n'
