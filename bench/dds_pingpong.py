@@ -36,11 +36,9 @@ stopped with SIGINT (after SIGCONT), then SIGTERM, then SIGKILL. After a SIGKILL
 shared-memory files made since the start that no process holds any more are removed (Fast
 DDS removes its own on a clean exit); other files in /dev/shm are left alone.
 
-Measured on 2 CPUs shared with other test runs (1-minute load 1.4 to 3.8), 19 runs of 5 s per
-executor in 3 batches: SingleThreadedExecutor median 1146 round trips/s (quartiles 839 and
-1311, range 470 … 2618), latency p50 740 µs, 415 µs of CPU per round trip in the plant-like
-process; EventsExecutor median 3219 (quartiles 2779 and 3526, range 2007 … 3741), p50 284 µs,
-165 µs of CPU.
+The spread between runs on a shared machine is wide, hence medians and ranges over many
+fresh runs, alternating the executors so that both see the same load; README (Performance)
+holds the figures of a run and why the nodes spin in the EventsExecutor.
 """
 
 import argparse

@@ -68,7 +68,7 @@ from test_model import static_equilibrium  # noqa: E402  (the tests' static solu
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_core import median_microseconds  # noqa: E402, I100  (the script beside this one)
 
-#: MuJoCo integration step [s]. Measured on the default parameters: RK4 is unstable at
+#: MuJoCo integration step [s]. On the default parameters RK4 is unstable at
 #: 200 µs (the joint 1 tilt damper, c_tilt / J ~ 10⁴ 1/s, is the stiffest term) and at
 #: 100 µs already converged (the 10 s maneuver's angles change by 3e-13 rad at 50 µs).
 TIMESTEP = 1e-4

@@ -39,15 +39,11 @@ time. Only loopback discovery (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) on the d
 (default 201). Processes are stopped as dds_pingpong.py stops them, and its clean-up of Fast
 DDS shared-memory files runs after a SIGKILL.
 
-Measured on 2 CPUs shared with other test runs (1-minute load 1.7 to 2.6), 3 searches of 4 s
-trials: 28733 messages/s median (27710 … 29728), about 2600 control steps/s. At the highest
-rates without loss the recorder took 0.63 to 0.77 of a CPU (0.53 to 0.56 in its main thread),
-22 to 28 µs of CPU a message (17 to 23 µs in the main thread); at 1000 messages/s 70 to 80 µs
-(52 to 62 µs): one executor round a message, where a backlog is taken 100 at a time (see
-recorder_node._take_pending). Just above the limit a trial lost a few consecutive steps on
-every topic at once; 1000 messages/s further up, 5 to 15 % of them. At 20000 to 24000
-messages/s the publisher took 20 to 25 µs of CPU a message with ``--objects`` and 12 to 20 µs
-serialized ahead (at 24000 to 30000); with ``--objects`` 3 searches gave 20401 … 21994.
+It prints, per trial, the rate asked and reached, what was lost or late, and the CPU per
+message of the recorder (all threads and main thread) and of the publisher, with the load
+average beside: the recorder's CPU per message falls as the rate rises, since a backlog is
+taken many messages at a time (recorder_node._take_pending) instead of one executor round
+each. README (Performance) holds the figures of a run.
 """
 
 import argparse
@@ -150,8 +146,8 @@ def _run_publisher(rate, seconds, objects=False):
     Publish the step mix at ``rate`` messages/s for ``seconds``; report on stdout.
 
     Every step's messages are serialized before the clock starts and published as CDR bytes
-    (3 µs a message against 10 µs for a message object in rclpy, measured without subscriber),
-    so that the publisher leaves more of the 2 CPUs to the recorder; ``objects`` publishes
+    (cheaper than publishing a message object, which rclpy serializes on every publish),
+    so that the publisher leaves more of the CPUs to the recorder; ``objects`` publishes
     message objects stamped step by step instead, as the nodes do.
     """
     import rclpy

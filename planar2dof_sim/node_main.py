@@ -196,9 +196,9 @@ def freeze_start_up_objects():
     Exempt everything alive after start-up from the garbage collector's full collections.
 
     The imported modules (numpy, scipy, numba's compiled code, rclpy, the message types)
-    leave some 140 000 tracked objects, and one full (generation 2) collection over them
-    took 61 ms here: a stall of 61 control periods whenever it came. Frozen, the same
-    collection takes microseconds; what a step allocates and frees is still collected.
+    leave some hundred thousand tracked objects, and one full (generation 2) collection
+    walks them all: a stall of many control periods whenever it came. Frozen, they are no
+    longer walked; what a step allocates and frees is still collected.
     """
     gc.collect()
     gc.freeze()

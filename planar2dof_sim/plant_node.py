@@ -119,7 +119,7 @@ class Plant(Node):
         self.stepping = False  # lockstep: True from the start; else once the clock runs
         self.published = 0
         # Subscribers matched per topic, kept by the middleware's matched events: the step
-        # asks a dict instead of the middleware (about 1.2 µs a topic, 10 topics a step).
+        # asks a dict instead of the middleware (a call into rcl per topic, every step).
         own_topics = self._own_topics()
         self._matched = {topic.name: 0 for topic in own_topics}
         self._topic_publishers = {

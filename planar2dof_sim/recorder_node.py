@@ -33,26 +33,21 @@ it is finished, and a timer ends the chunk being filled every ``flush_interval``
 time. Lost are at most the messages received in the last ``flush_interval`` or the last
 ``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most
 ``history_depth`` delivered but not taken yet (a recorder that keeps up holds almost none),
-and the publisher's depth (1000 for the streamed topics) not delivered yet. Measured
-(test_recorder_faults.py, ``history_depth`` 100, 2 CPUs shared with other test runs), two
-topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost per topic with the
-defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and no timer flush
-(bound 26 + 400); without the timer nothing was recoverable (no chunk was complete).
+and the publisher's depth (1000 for the streamed topics) not delivered yet. Without the
+timer a slow topic could leave no chunk complete, and nothing would be recoverable.
+test_recorder_faults.py checks the bound; README (Reliability) gives what a run lost.
 
 A write error (a full disk, a file size limit) ends the recording: one error line naming the
 bag and the OS error, exit status 3. The complete chunks written before it stay readable by a
 non-seeking MCAP reader, and ``bag_repair`` makes a complete bag of them (it must: there is no
 summary and no metadata.yaml).
 
-Memory stays bounded: 50 000 messages of 1 KiB on four topics at about 3900 messages/s
-raise the peak RSS by 2.9 to 4.5 MiB over the 73 MiB of the ready recorder, none lost (6
-runs, 3 of them beside two CPU-bound processes on the 2 CPUs). What may wait in DDS is
-bounded by ``history_depth`` per topic, and only while the recorder is behind. Throughput
-(bench/recorder_throughput.py, the node set's 11 messages per step on 10 topics): the
-highest rate with 0 drops was 29 700 messages/s (about 2700 control steps/s), at 22 to 27 µs
-of CPU per message; the executor dispatches each message (rclpy's EventsExecutor, about
-7 µs) and the mcap writer takes 7 to 15 µs. Above that rate the recorder falls behind for
-good and, once a history is full, drops the oldest.
+Memory stays bounded: a message is written (and its bytes dropped) as it is taken, chunks
+go to the operating system as they are finished, and what may wait in DDS is bounded by
+``history_depth`` per topic, only while the recorder is behind. The recorder's cost per
+message is the executor's dispatch plus the MCAP write; above the rate that covers (see
+bench/recorder_throughput.py and README, Performance) it falls behind for good and, once a
+history is full, drops the oldest.
 """
 
 import functools
@@ -297,9 +292,9 @@ class Recorder(Node):
         """
         Write the message the executor took, then those queued behind it on its topic.
 
-        Taking them here costs about 10 µs each, a round of rclpy's executor for each one 150
-        to 500 µs (measured): a backlog is worked off before the history overflows. Against a
-        publisher flat out, this kept 46 to 62 % of the messages instead of 9 to 14 %.
+        Taking a message here costs a fraction of a round of rclpy's executor for it, so a
+        backlog is worked off before the history overflows: against a publisher flat out the
+        recorder keeps several times the messages it keeps with one round per message.
         """
         self._write(topic, cdr_bytes)
         self._take_pending(topic, self._recorded[topic][1])
