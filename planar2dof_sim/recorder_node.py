@@ -33,26 +33,21 @@ it is finished, and a timer ends the chunk being filled every ``flush_interval``
 time. Lost are at most the messages received in the last ``flush_interval`` or the last
 ``chunk_size`` bytes of them, whichever is less, plus those still in DDS: per topic at most
 ``history_depth`` delivered but not taken yet (a recorder that keeps up holds almost none),
-and the publisher's depth (1000 for the streamed topics) not delivered yet. Measured
-(test_recorder_faults.py, ``history_depth`` 100, 2 CPUs shared with other test runs), two
-topics at 1 kHz killed after 1500 messages each, 37 runs: 12 to 435 lost per topic with the
-defaults (bound 500 + 200), 23 to 25 in all with ``chunk_size`` 4096 and no timer flush
-(bound 26 + 400); without the timer nothing was recoverable (no chunk was complete).
+and the publisher's depth (1000 for the streamed topics) not delivered yet. Without the
+timer a slow topic could leave no chunk complete, and nothing would be recoverable.
+test_recorder_faults.py checks the bound; README (Reliability) gives what a run lost.
 
 A write error (a full disk, a file size limit) ends the recording: one error line naming the
 bag and the OS error, exit status 3. The complete chunks written before it stay readable by a
 non-seeking MCAP reader, and ``bag_repair`` makes a complete bag of them (it must: there is no
 summary and no metadata.yaml).
 
-Memory stays bounded: 50 000 messages of 1 KiB on four topics at about 3900 messages/s
-raise the peak RSS by 2.9 to 4.5 MiB over the 73 MiB of the ready recorder, none lost (6
-runs, 3 of them beside two CPU-bound processes on the 2 CPUs). What may wait in DDS is
-bounded by ``history_depth`` per topic, and only while the recorder is behind. Throughput
-(bench/recorder_throughput.py, the node set's 11 messages per step on 10 topics): the
-highest rate with 0 drops was 29 700 messages/s (about 2700 control steps/s), at 22 to 27 µs
-of CPU per message; the executor dispatches each message (rclpy's EventsExecutor, about
-7 µs) and the mcap writer takes 7 to 15 µs. Above that rate the recorder falls behind for
-good and, once a history is full, drops the oldest.
+Memory stays bounded: a message is written (and its bytes dropped) as it is taken, chunks
+go to the operating system as they are finished, and what may wait in DDS is bounded by
+``history_depth`` per topic, only while the recorder is behind. The recorder's cost per
+message is the executor's dispatch plus the MCAP write; above the rate that covers (see
+bench/recorder_throughput.py and README, Performance) it falls behind for good and, once a
+history is full, drops the oldest.
 """
 
 import functools
@@ -62,19 +57,16 @@ import sys
 import time
 
 from rcl_interfaces.msg import ParameterDescriptor
-import rclpy
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 
-from . import bag, interface
-from .node_main import bounded_spin, freeze_start_up_objects, init
+from . import interface
+from .bag import writer as bag_writer
+from .node_main import bounded_spin, run
 from .params import ParameterError
-
-#: Exit status for invalid parameters (as argparse uses for bad command lines).
-EXIT_BAD_PARAMETER = 2
 
 #: Accepted subscription history depths [messages]: a depth is memory held per topic only
 #: while the recorder is behind; above a million one topic could hold gigabytes.
@@ -174,6 +166,7 @@ class Recorder(Node):
         except Exception as error:
             if isinstance(error, ParameterError):
                 self.get_logger().error(str(error))
+                error.logged = True  # node_main.run prints no second line
             if self._bag is not None:
                 self._bag.close()  # an empty bag, but a readable one
             self.destroy_node()
@@ -215,7 +208,7 @@ class Recorder(Node):
                 raise ParameterError(f'topics: {name!r} is listed {names.count(name)} times; '
                                      'list each topic once')
         low, high = CHUNK_SIZE_RANGE
-        chunk_size = self._declare('chunk_size', bag.DEFAULT_CHUNK_SIZE,
+        chunk_size = self._declare('chunk_size', bag_writer.DEFAULT_CHUNK_SIZE,
                                    'MCAP chunk size [bytes]', f'an integer in {low} … {high}')
         if not _is_int(chunk_size) or not low <= chunk_size <= high:
             raise _refuse('chunk_size', chunk_size, _is_int(chunk_size),
@@ -253,10 +246,10 @@ class Recorder(Node):
         topics = [table[name] for name in names]
         for topic in topics:
             # Fails on a missing .msg file before the bag directory exists, not after.
-            bag.message_definition(topic.type_name)
+            bag_writer.message_definition(topic.type_name)
         try:
-            self._bag = bag.BagWriter(bag_path, chunk_size=chunk_size, compression=compression,
-                                      fsync_every=fsync_every)
+            self._bag = bag_writer.BagWriter(bag_path, chunk_size=chunk_size,
+                                             compression=compression, fsync_every=fsync_every)
         except OSError as error:
             # FileExistsError also comes from a parent that is a file, not a directory.
             if isinstance(error, FileExistsError) and os.path.lexists(bag_path):
@@ -265,7 +258,8 @@ class Recorder(Node):
             raise ParameterError(f'bag_path = {bag_path!r} cannot be created: {error}') from None
         for topic in topics:
             name = self.resolve_topic_name(topic.name)
-            self._bag.add_topic(name, topic.type_name, bag.QosDescription.from_rclpy(topic.qos))
+            self._bag.add_topic(name, topic.type_name,
+                                bag_writer.QosDescription.from_rclpy(topic.qos))
             subscription = self.create_subscription(
                 topic.type, topic.name, functools.partial(self._receive, name),
                 self._subscription_qos(topic.qos), raw=True)
@@ -291,16 +285,16 @@ class Recorder(Node):
 
     @property
     def write_error(self):
-        """Return the planar2dof_sim.bag.BagWriteError that ended the recording, or None."""
+        """Return the bag.writer.BagWriteError that ended the recording, or None."""
         return self._bag.error
 
     def _receive(self, topic, cdr_bytes):
         """
         Write the message the executor took, then those queued behind it on its topic.
 
-        Taking them here costs about 10 µs each, a round of rclpy's executor for each one 150
-        to 500 µs (measured): a backlog is worked off before the history overflows. Against a
-        publisher flat out, this kept 46 to 62 % of the messages instead of 9 to 14 %.
+        Taking a message here costs a fraction of a round of rclpy's executor for it, so a
+        backlog is worked off before the history overflows: against a publisher flat out the
+        recorder keeps several times the messages it keeps with one round per message.
         """
         self._write(topic, cdr_bytes)
         self._take_pending(topic, self._recorded[topic][1])
@@ -356,8 +350,8 @@ class Recorder(Node):
         """
         Finish the bag: take pending messages (see :meth:`_drain`), then close it.
 
-        Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log, so the
-        caller can log after destroying the node: see :func:`main`. After a write error (see
+        Closing writes the MCAP summary and metadata.yaml. Idempotent. It does not log: see
+        :func:`record`, which logs the summary it returns. After a write error (see
         :attr:`write_error`, also for one while closing) the bag is left as it is.
 
         :returns: The summary line, ``recorded <total> messages: {topic: count, …} to <path>``,
@@ -369,7 +363,7 @@ class Recorder(Node):
                 if self.write_error is None:
                     self._drain()
                     self._bag.close()
-            except bag.BagWriteError:
+            except bag_writer.BagWriteError:
                 pass  # the bag keeps it: write_error
         counts = self.counts()
         listing = ', '.join(f'{name}: {count}' for name, count in counts.items())
@@ -377,43 +371,46 @@ class Recorder(Node):
             return f'took {sum(counts.values())} messages: {{{listing}}} before the write error'
         return f'recorded {sum(counts.values())} messages: {{{listing}}} to {self._bag.path}'
 
+    def farewell(self):
+        """Return the line printed at exit: none, :func:`record` logged the bag's summary."""
+        return ''
+
+
+def record(node):
+    """
+    Spin the recorder until a stop request or a write error, then finish its bag.
+
+    A signal or the launcher's exit ends the spin between callbacks (:func:`node_main.init`),
+    never in the middle of a bag write. The bag is finished here, with the context still
+    valid and before :func:`node_main.run` arms its exit deadline, so the deadline never cuts
+    a bag close short; it is finished too when the spin raised (then the error propagates).
+
+    :param node: the :class:`Recorder`
+    :returns: 0 after a stop request (bag finished), :data:`EXIT_WRITE_ERROR` after a write
+        error (bag incomplete).
+    """
+    try:
+        bounded_spin(node)
+    except bag_writer.BagWriteError:
+        pass  # from a callback; the node keeps it (write_error) and it is logged below
+    finally:
+        summary = node.close()
+        if node.write_error is not None:
+            node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
+                                    f'{node.bag_path} rebuilds the bag from what was '
+                                    'written')
+        node.get_logger().info(summary)
+    return EXIT_WRITE_ERROR if node.write_error is not None else 0
+
 
 def main(args=None):
     """
     Run the recorder until a signal, a write error or the launcher's exit; return the status.
 
-    A signal or the launcher's exit ends the spin between callbacks (:func:`node_main.init`),
-    never in the middle of a bag write, and the bag is finished with the context still valid.
-
     :returns: 0 after a stop request (bag finished), 2 for invalid parameters (or an invalid
         launcher variable), 3 after a write error (bag incomplete).
     """
-    node = None
-    status = 0
-    try:
-        init(args)
-        node = Recorder()
-        freeze_start_up_objects()
-        bounded_spin(node)
-    except ParameterError:
-        status = EXIT_BAD_PARAMETER  # already logged by Recorder
-    except ValueError as error:  # from init: the launcher variable
-        print(f'recorder: {error}', file=sys.stderr)
-        status = EXIT_BAD_PARAMETER
-    except bag.BagWriteError:
-        pass  # from a callback; the node keeps it and it is logged below
-    finally:
-        if node is not None:
-            summary = node.close()
-            if node.write_error is not None:
-                status = EXIT_WRITE_ERROR
-                node.get_logger().error(f'{node.write_error}; recording stopped: bag_repair '
-                                        f'{node.bag_path} rebuilds the bag from what was '
-                                        'written')
-            node.get_logger().info(summary)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run('recorder', Recorder, record, args)
 
 
 if __name__ == '__main__':

@@ -30,9 +30,10 @@ import xml.etree.ElementTree as ElementTree
 
 from node_set_runner import BIN, joint_states, RUN_DURATION, run_node_set
 import numpy as np
-from planar2dof_sim import bag_reader, closed_loop, interface, params
-from planar2dof_sim.bag import bag_message_counts, BagWriter, QosDescription, read_bag
-from planar2dof_sim.bag_reader import read_run
+from planar2dof_sim import closed_loop, interface, params
+from planar2dof_sim.bag import reader as bag_reader
+from planar2dof_sim.bag.reader import read_run
+from planar2dof_sim.bag.writer import bag_message_counts, BagWriter, QosDescription, read_bag
 from planar2dof_sim.urdf import urdf_text
 import pytest
 from rclpy.serialization import deserialize_message
@@ -40,7 +41,7 @@ from rclpy.serialization import deserialize_message
 DOMAIN_ID = 80
 #: Namespace: plant.mode of its node set.
 ARMS = {'/arm1': 'lockstep', '/arm2': 'realtime'}
-#: Every figure the report writes for a complete bag (named independently of report.py).
+#: Every figure the report writes for a complete bag (named independently of report/).
 FIGURES = ('fig04_theta1.png', 'fig05_link1_cm.png', 'fig06_link1_momentum.png',
            'fig07_joint_angles.png', 'fig08_end_effector_path.png', 'fig09_arm_t0.png',
            'fig10_arm_via.png', 'fig11_arm_final.png', 'fig12_stroboscopic.png',
