@@ -71,7 +71,10 @@ def test_both_sets_run_to_the_end(arms):
     for namespace, (_bag, codes, logs) in arms.items():
         assert all(code == 0 for code in codes.values()), (
             namespace, codes, {f.name: f.read_text()[-2000:] for f in logs.iterdir()})
-        assert 'no command from' not in (logs / 'plant.log').read_text(), 'a watchdog fired'
+        plant_log = (logs / 'plant.log').read_text()
+        assert 'no command from' not in plant_log, 'a watchdog fired'
+        # The recorder acknowledged everything, /run_complete included, before the plant left.
+        assert 'not every subscriber acknowledged' not in plant_log, plant_log[-2000:]
 
 
 def test_each_bag_holds_its_own_namespace_only(arms):
