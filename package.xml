@@ -25,6 +25,8 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <!-- urdf_parser_py, the URDF reader of a robot_description_file -->
+  <exec_depend>urdfdom_py</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <!-- Python libraries; the -pip keys are not in rosdistro: rosdep/planar2dof_sim.yaml
        defines them (and python3-numba, whose rosdistro rule has no Ubuntu noble) -->

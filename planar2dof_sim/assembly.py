@@ -27,9 +27,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import params, pid
+from .description.compliance import read_compliance, read_compliance_file
+from .description.compliant_chain import compliant_chain
+from .description.urdf_reader import read_urdf, read_urdf_file, UrdfError
 from .integrator import PlantIntegrator
 from .model.chain import SerialChain
 from .trajectory import JointTrajectory
+from .urdf import urdf_text
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,72 @@ class ModelParameters:
         return cls(gravity=values['gravity'], **arrays)
 
 
+def arm_description(values):
+    """
+    Return the :class:`~planar2dof_sim.description.urdf_reader.ArmDescription` of the run.
+
+    :param values: validated flat parameters
+    :return: the URDF arm of ``robot_description_file``, or None for the paper's arm
+    :raises ParameterError: the file cannot be read, or holds a URDF that is refused, or
+        the per-joint parameters do not have one entry per URDF joint
+    """
+    path = values.get('robot_description_file')
+    if not path:
+        return None
+    try:
+        description = read_urdf_file(path)
+    except OSError as error:
+        raise params.ParameterError(f'robot_description_file = {path!r} cannot be read: '
+                                    f'{error.strerror or error}') from None
+    except UrdfError as error:
+        raise params.ParameterError(f'robot_description_file: {error}') from None
+    n = len(description.joints)
+    for name in params.PER_LINK:
+        if name in values and not name.startswith(params.PAPER_ARM) and len(values[name]) != n:
+            raise params.ParameterError(
+                f'{name} has {len(values[name])} entries; the URDF {path} has {n} joints '
+                f'({", ".join(description.joint_names)}): give one value per joint')
+    return description
+
+
+def robot_description(values):
+    """
+    Return (URDF text, ArmDescription) of the run's arm, the one robot_description carries.
+
+    :return: the loaded ``robot_description_file``'s, or for the paper's arm the URDF
+        written from the parameters (:func:`planar2dof_sim.urdf.urdf_text`), read back
+    """
+    description = arm_description(values)
+    if description is None:
+        text = urdf_text(values)
+        return text, read_urdf(text)
+    return description.urdf, description
+
+
+def joint_names(values):
+    """Return the run's joint names, base first: the URDF's, or joint1 … jointN."""
+    description = arm_description(values)
+    if description is not None:
+        return list(description.joint_names)
+    return [f'joint{i + 1}' for i in range(len(values['trajectory.start']))]
+
+
+def build_chain(values, description=None):
+    """
+    Return the :class:`~planar2dof_sim.model.chain.SerialChain` of the run.
+
+    :param values: validated flat parameters
+    :param description: the run's :func:`arm_description` if already read (None: read it)
+    """
+    description = description or arm_description(values)
+    if description is None:
+        return SerialChain.from_parameters(ModelParameters.from_values(values))
+    path = values['compliance_file']
+    compliance = (read_compliance_file(path, description.joint_names) if path
+                  else read_compliance('', description.joint_names))
+    return compliant_chain(description, compliance, values['gravity'])
+
+
 def pid_gains(values, joint_index):
     """Return the :class:`~planar2dof_sim.pid.PidGains` of one joint (0-based index)."""
     scalar = {name: values['pid.' + name][joint_index] if params.SCHEMA['pid.' + name].is_array
@@ -80,6 +150,11 @@ def build_trajectory(values):
               'duration': values['trajectory.duration'],
               'via_times': values['trajectory.via_times']}
     if values['trajectory.via_frame'] == 'cartesian':
+        if values.get('robot_description_file'):
+            raise params.ParameterError(
+                "trajectory.via_frame = cartesian needs the paper's planar two-link arm (its "
+                'inverse kinematics uses link.length); with robot_description_file give the '
+                'via points as joint angles (via_frame = joint)')
         return JointTrajectory.from_cartesian_vias(
             via_points_xy=via.reshape(-1, 2), link_lengths=values['link.length'],
             elbow=values['trajectory.elbow'], **common)
@@ -89,12 +164,16 @@ def build_trajectory(values):
 def build_controllers(values):
     """Return one :class:`~planar2dof_sim.pid.PidController` per joint."""
     return [pid.PidController(pid_gains(values, j), values['control_period'])
-            for j in range(len(values['link.mass']))]
+            for j in range(len(values['pid.kp']))]
 
 
-def build_plant(values):
-    """Return (chain, integrator, initial state) for the parameters."""
-    chain = SerialChain.from_parameters(ModelParameters.from_values(values))
+def build_plant(values, description=None):
+    """
+    Return (chain, integrator, initial state) for the parameters.
+
+    :param description: the run's :func:`arm_description` if already read (None: read it)
+    """
+    chain = build_chain(values, description)
     integrator = PlantIntegrator(chain, values['integrator.method'],
                                  values['integrator.rtol'], values['integrator.atol'],
                                  values['integrator.max_step'])

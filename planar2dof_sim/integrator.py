@@ -185,7 +185,7 @@ def dopri5_period(x, tau, t0, dt, h_abs, rtol, atol, links, joints, work, out):
         for i in range(n):
             y[i] = y_new[i]
             k1[i] = k7[i]
-    normalise_quaternions(out, links.shape[0])
+    normalise_quaternions(out, joints.shape[0])
     for i in range(n):
         if not np.isfinite(out[i]):
             return NOT_FINITE, h_abs, nfev
@@ -222,7 +222,7 @@ def rk4_period(x, tau, dt, substeps, links, joints, work, out):
         chain_derivative(arg, tau, links, joints, k4)
         for i in range(n):
             y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    normalise_quaternions(out, links.shape[0])
+    normalise_quaternions(out, joints.shape[0])
     for i in range(n):
         if not np.isfinite(out[i]):
             return NOT_FINITE, 4 * substeps

@@ -138,10 +138,15 @@ def joint_names(n_joints):
     return [f'joint{i + 1}' for i in range(n_joints)]
 
 
-def all_topics(n_joints):
-    """Return every topic of a run with ``n_joints`` joints, in README order."""
+def all_topics(joints):
+    """
+    Return every topic of a run, in README order.
+
+    :param joints: the joints' names (a URDF arm's), or their number for joint1 … jointN
+    """
+    names = joint_names(joints) if isinstance(joints, int) else list(joints)
     return [CLOCK, JOINT_STATES, EFFORT_COMMANDS, SETPOINT, PLAN, LINK_POSES, LINK_MOMENTA,
-            END_EFFECTOR, ENERGY, MARKERS] + [reaction_topic(j) for j in joint_names(n_joints)] + [
+            END_EFFECTOR, ENERGY, MARKERS] + [reaction_topic(j) for j in names] + [
             RUN_COMPLETE, RUN_PARAMETERS, ROBOT_DESCRIPTION, DIAGNOSTICS]
 
 

@@ -15,13 +15,14 @@
 """
 Live visualisation of the arm: a MarkerArray of the model's outputs, frame ``world``.
 
-Each link is a cylinder at its centre-of-mass pose (the cylinder's axis is marker z, the
-link's axis is body x, hence the quarter turn about y), each joint a sphere at the parent's
+Each link is drawn from the visuals of its URDF (:class:`~planar2dof_sim.description.arm.Visual`:
+cylinders, boxes, spheres; a mesh as the body's inertia-equivalent box), placed by the link
+frame's pose, which the model gives as the centre-of-mass pose and the proximal port's
+offset (the link frame's origin, body axes). Each joint is a sphere at its parent's
 attachment point, and the end effector leaves a trail of its recent positions.
 """
 
 from collections import deque
-import math
 
 from geometry_msgs.msg import Point, Pose, Quaternion
 from std_msgs.msg import ColorRGBA
@@ -29,14 +30,18 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from .model import quaternion
 
-#: Rotation taking the marker's z axis onto the link's x axis (a quarter turn about y).
-CYLINDER_TO_LINK = (math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0)
 LINK_COLOURS = (ColorRGBA(r=0.2, g=0.4, b=0.8, a=1.0), ColorRGBA(r=0.9, g=0.5, b=0.1, a=1.0),
                 ColorRGBA(r=0.3, g=0.7, b=0.3, a=1.0))
 JOINT_COLOUR = ColorRGBA(r=0.2, g=0.2, b=0.2, a=1.0)
 TRAIL_COLOUR = ColorRGBA(r=0.8, g=0.1, b=0.1, a=1.0)
 JOINT_SPHERE_DIAMETER = 0.015  # [m], a little wider than link 2
 TRAIL_WIDTH = 0.002  # [m]
+#: Marker type and scale (x, y, z) [m] of each visual shape from its size.
+SHAPES = {
+    'cylinder': (Marker.CYLINDER, lambda size: (2 * size[0], 2 * size[0], size[1])),
+    'box': (Marker.CUBE, lambda size: tuple(size)),
+    'sphere': (Marker.SPHERE, lambda size: (2 * size[0],) * 3),
+}
 
 
 def _point(p):
@@ -47,21 +52,30 @@ class ArmMarkers:
     """
     Build the MarkerArray of the arm from the chain's outputs.
 
-    :param chain: :class:`~planar2dof_sim.model.chain.SerialChain` (link sizes)
+    :param chain: :class:`~planar2dof_sim.model.chain.SerialChain` (its ports)
+    :param visuals: per link, base first, the visuals of its URDF body (link frame)
     :param trail_length: number of end-effector positions kept in the trail
     """
 
-    def __init__(self, chain, trail_length=200):
+    def __init__(self, chain, visuals, trail_length=200):
         self.chain = chain
+        self.visuals = [tuple(link_visuals) for link_visuals in visuals]
+        if len(self.visuals) != chain.n_links:
+            raise ValueError(f'{len(self.visuals)} lists of visuals for {chain.n_links} links')
+        # Each visual's pose in its body frame: the link frame's origin, then the visual's.
+        self._in_body = [[(link.proximal.offset_b + visual.position,
+                           quaternion.from_matrix(visual.rotation)) for visual in link_visuals]
+                         for link, link_visuals in zip(chain.links, self.visuals)]
         self.trail = deque(maxlen=trail_length)
 
     def joint_positions(self, outputs):
         """
         Return the attachment point of every joint on its parent, world frame [m].
 
-        Joint 1 sits at the base; joint i + 1 at link i's distal end, from its CM pose.
+        Joint 1 sits at the ground's port; joint i + 1 at link i's distal port, from its CM
+        pose.
         """
-        points = [[0.0, 0.0, 0.0]]
+        points = [self.chain.ground.distal.offset_b]
         for link, centre, q in zip(self.chain.links[:-1], outputs.cm_positions,
                                    outputs.link_orientations):
             points.append(centre + quaternion.to_matrix(q) @ link.distal.offset_b)
@@ -80,15 +94,21 @@ class ArmMarkers:
         """
         self.note(outputs)
         markers = []
-        for i, (link, centre, q) in enumerate(zip(self.chain.links, outputs.cm_positions,
-                                                  outputs.link_orientations)):
-            orientation = quaternion.multiply(q, CYLINDER_TO_LINK)
-            markers.append(self._marker('links', i, Marker.CYLINDER, stamp, Pose(
-                position=_point(centre),
-                orientation=Quaternion(w=orientation[0], x=orientation[1],
-                                       y=orientation[2], z=orientation[3])),
-                (2 * link.radius, 2 * link.radius, link.length),
-                LINK_COLOURS[i % len(LINK_COLOURS)]))
+        for i, (placed, link_visuals, centre, q) in enumerate(zip(
+                self._in_body, self.visuals, outputs.cm_positions, outputs.link_orientations)):
+            rotation = quaternion.to_matrix(q)
+            for (offset_b, q_visual), visual in zip(placed, link_visuals):
+                kind, scale = SHAPES[visual.shape]
+                orientation = quaternion.multiply(q, q_visual)
+                colour = (ColorRGBA(r=visual.rgba[0], g=visual.rgba[1], b=visual.rgba[2],
+                                    a=visual.rgba[3]) if visual.rgba is not None
+                          else LINK_COLOURS[i % len(LINK_COLOURS)])
+                markers.append(self._marker('links', len(markers),
+                                            kind, stamp, Pose(
+                    position=_point(centre + rotation @ offset_b),
+                    orientation=Quaternion(w=orientation[0], x=orientation[1],
+                                           y=orientation[2], z=orientation[3])),
+                    scale(visual.size), colour))
         for i, position in enumerate(self.joint_positions(outputs)):
             markers.append(self._marker('joints', i, Marker.SPHERE, stamp,
                                         Pose(position=_point(position)),
@@ -104,5 +124,5 @@ class ArmMarkers:
         marker = Marker(ns=namespace, id=marker_id, type=kind, action=Marker.ADD, pose=pose,
                         color=colour)
         marker.header.stamp, marker.header.frame_id = stamp, 'world'
-        marker.scale.x, marker.scale.y, marker.scale.z = scale
+        marker.scale.x, marker.scale.y, marker.scale.z = (float(v) for v in scale)
         return marker

@@ -80,10 +80,17 @@ class ParamSpec:
         """Whether the value is a list of numbers."""
         return self.per is not None
 
+    @property
+    def is_text(self):
+        """Whether the value is free text (a file path): a string default, no choices."""
+        return isinstance(self.default, str) and not self.choices
+
     def constraint(self):
         """Describe the accepted values in words, e.g. ``must be a finite number > 0 [kg]``."""
         if self.choices:
             return 'must be one of ' + ', '.join(repr(c) for c in self.choices)
+        if self.is_text:
+            return 'must be a string'
         words = ['must be an integer' if self.integer else 'must be a finite number']
         if self.minimum is not None:
             words.append(('>= ' if self.minimum_inclusive else '> ') + f'{self.minimum:g}')
@@ -94,6 +101,8 @@ class ParamSpec:
     def _accepts(self, value):
         if self.choices:
             return type(value) is type(self.choices[0]) and value in self.choices
+        if self.is_text:
+            return isinstance(value, str)
         # bool is a Real subclass, but True as a mass is a configuration mistake.
         if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
             return False
@@ -117,7 +126,7 @@ class ParamSpec:
         if not self.is_array:
             if not self._accepts(value):
                 raise error(f'{self.name} = {value!r} is out of range: {self.constraint()}')
-            if self.choices:
+            if self.choices or self.is_text:
                 return value
             return int(value) if self.integer else float(value)
         if not isinstance(value, (list, tuple, np.ndarray, array.array)):
@@ -170,6 +179,12 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('joint.gap', [0.0, 0.0], 'm',
               'rest length of the joint springs along joint z (gap between the links)',
               minimum=0.0, per='link'),
+    ParamSpec('robot_description_file', '', '',
+              "URDF of a serial arm to simulate instead of the paper's (README, Your own arm); "
+              "empty: the paper's arm, from link.* and joint.*, which a URDF run does not read"),
+    ParamSpec('compliance_file', '', '',
+              'YAML with the springs and dampers of each URDF joint (README, Your own arm); '
+              'empty: the documented defaults for every joint'),
     ParamSpec('initial_positions', [PI / 6, PI / 6], 'rad',
               'joint angles at t = 0; the arm starts at rest, springs undeflected',
               minimum=-2 * PI, maximum=2 * PI, per='link'),
@@ -273,6 +288,8 @@ SCHEMA = {spec.name: spec for spec in (
 )}
 
 PER_LINK = tuple(name for name, spec in SCHEMA.items() if spec.per == 'link')
+#: Prefixes of the paper's arm: its cylinders and joints, not read when a URDF is given.
+PAPER_ARM = ('link.', 'joint.')
 #: The PID gains: arrays in the schema, one scalar per PID node (``pid.kp`` -> ``kp``).
 GAINS = tuple(name for name in SCHEMA if name.startswith('pid.'))
 #: Names every PID declares besides its gains and joint_name.
@@ -281,9 +298,10 @@ PID_SHARED = ('control_period', 'wait_for_recorder')
 NODE_PARAMETERS = {
     'plant': tuple(name for name in SCHEMA if name.startswith(
         ('link.', 'joint.', 'plant.', 'integrator.')) or name in (
-        'gravity', 'initial_positions', 'control_period', 'run_duration', 'wait_for_recorder')),
+        'gravity', 'initial_positions', 'control_period', 'run_duration', 'wait_for_recorder',
+        'robot_description_file', 'compliance_file')),
     'trajectory': tuple(name for name in SCHEMA if name.startswith('trajectory.') or name in (
-        'link.length', 'control_period', 'wait_for_recorder')),
+        'link.length', 'control_period', 'wait_for_recorder', 'robot_description_file')),
     'pid': PID_SHARED,
 }
 #: Node name of joint N's PID (launch.sh: ``-r __node:=pid_jointN``), the section of its gains.
@@ -449,7 +467,8 @@ def validate(values, names=None):
         raise ParameterError(f'unknown parameter {unknown[0]!r}; known parameters: '
                              + ', '.join(names))
     checked = {name: SCHEMA[name].check(values[name]) for name in SCHEMA if name in names}
-    per_link = [name for name in PER_LINK if name in checked]
+    per_link = [name for name in PER_LINK if name in checked and not (
+        checked.get('robot_description_file') and name.startswith(PAPER_ARM))]
     if not per_link:
         return checked
     n_links = len(checked[per_link[0]])

@@ -53,7 +53,6 @@ from .messages import StepMessages
 from .node_main import bounded_spin, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters, run_values
-from .urdf import urdf_text
 
 #: Words before the achieved step rate in the run-complete line (benchmarks read it).
 STEPS_PER_SECOND = 'control steps per wall-clock second'
@@ -89,8 +88,10 @@ class Plant(Node):
         # parameter file and -p list): /run_parameters, the URDF and the effort limits.
         own = NodeParameters(self, params.NODE_PARAMETERS['plant']).values
         self.values = run_values(self, own, args)
-        self.chain, self.integrator, self.state = assembly.build_plant(self.values)
-        self.joint_names = interface.joint_names(self.chain.n_links)
+        self.urdf, description = assembly.robot_description(self.values)
+        self.chain, self.integrator, self.state = assembly.build_plant(
+            self.values, description if self.values['robot_description_file'] else None)
+        self.joint_names = [joint.name for joint in self.chain.joints]
         self.dt = self.values['control_period']
         self.n_steps = assembly.step_count(self.values)
         self.step = 0
@@ -99,7 +100,10 @@ class Plant(Node):
         self.lockstep = mode == 'lockstep'
         self.free_running = mode == 'free_running'
         # Lockstep waits for every joint from the start; the other modes for what joins.
-        self.gate = CommandGate(self.joint_names, self.values['pid.effort_limit'],
+        # The actuator's limit: the URDF's, and never above the controllers' own saturation.
+        effort_limits = [min(joint.effort_limit, limit) for joint, limit in
+                         zip(self.chain.joints, self.values['pid.effort_limit'])]
+        self.gate = CommandGate(self.joint_names, effort_limits,
                                 self.values['plant.command_timeout'],
                                 stepped=not self.free_running,
                                 live=self.joint_names if self.lockstep else ())
@@ -111,7 +115,7 @@ class Plant(Node):
         self._throttle = Throttle()
         self._age_throttle = Throttle()
         self.done = False
-        self.markers = ArmMarkers(self.chain)
+        self.markers = ArmMarkers(self.chain, [body.visuals for body in description.bodies])
         self.messages = StepMessages(self.joint_names)
         self.marker_every = max(1, round(self.values['plant.marker_period'] / self.dt))
         self.marker_step = None
@@ -132,7 +136,7 @@ class Plant(Node):
         self._reaction_names = [interface.reaction_topic(name).name for name in self.joint_names]
         # The device's description, latched from the start: a viewer needs no run to see it.
         self._topic_publishers[interface.ROBOT_DESCRIPTION.name].publish(
-            String(data=urdf_text(self.values)))
+            String(data=self.urdf))
         self.create_subscription(interface.EFFORT_COMMANDS.type, interface.EFFORT_COMMANDS.name,
                                  self._on_command, interface.EFFORT_COMMANDS.qos)
         # The newest step the recorder wrote, and when it last moved (wall time [s]).

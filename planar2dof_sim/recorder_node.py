@@ -137,6 +137,8 @@ class Recorder(Node):
       ``ros2 bag record`` names it); default: every topic of a run with ``n_joints`` joints.
     - ``n_joints`` (int >= 1, default 2): number of joints, which decides the per-joint
       topics (``jointN/reaction``) the table holds.
+    - ``joint_names`` (string array): the joints' names instead (a URDF arm's), which give
+      the per-joint topics (``<name>/reaction``); default joint1 … joint<n_joints>.
     - ``chunk_size`` (int, 4096 … 1e9 bytes, default 1048576): MCAP chunk size.
     - ``compression`` ('zstd', 'lz4' or 'none', default 'zstd'): chunk compression.
     - ``flush_interval`` (float, 0.01 … 3600 s of wall time, default 0.5): the chunk being
@@ -188,7 +190,17 @@ class Recorder(Node):
                                  'topics)', 'an integer >= 1')
         if not _is_int(n_joints) or n_joints < 1:
             raise _refuse('n_joints', n_joints, _is_int(n_joints), 'an integer >= 1')
-        table = {topic.name: topic for topic in interface.all_topics(n_joints)}
+        joint_names = self._declare('joint_names', None, 'joint names (decide the per-joint '
+                                    'topics; default: joint1 … joint<n_joints>)',
+                                    'a list of distinct names, e.g. the URDF joint names')
+        if joint_names is None:
+            joint_names = interface.joint_names(n_joints)
+        is_names = (isinstance(joint_names, list) and joint_names
+                    and all(isinstance(name, str) and name for name in joint_names))
+        if not is_names or len(set(joint_names)) != len(joint_names):
+            raise _refuse('joint_names', joint_names, is_names,
+                          'a list of distinct non-empty joint names')
+        table = {topic.name: topic for topic in interface.all_topics(joint_names)}
         # A name as resolved in this namespace (/joint_states, /arm1/joint_states) is the same
         # topic, as ros2 bag record takes it.
         resolved = {self.resolve_topic_name(name): name for name in table}

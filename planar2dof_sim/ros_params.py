@@ -52,6 +52,8 @@ def _type(spec):
     if spec.choices:
         return (ParameterType.PARAMETER_BOOL if isinstance(spec.choices[0], bool)
                 else ParameterType.PARAMETER_STRING)
+    if spec.is_text:
+        return ParameterType.PARAMETER_STRING
     if spec.is_array:
         return ParameterType.PARAMETER_DOUBLE_ARRAY
     return ParameterType.PARAMETER_INTEGER if spec.integer else ParameterType.PARAMETER_DOUBLE

@@ -47,7 +47,7 @@ class Trajectory(Node):
         super().__init__('trajectory')
         self.values = NodeParameters(self, params.NODE_PARAMETERS['trajectory']).values
         self.plan = assembly.build_trajectory(self.values)
-        self.joint_names = interface.joint_names(self.plan.n_joints)
+        self.joint_names = assembly.joint_names(self.values)
         self.dt = self.values['control_period']
         self.window = self.values['trajectory.setpoint_window']
         setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,

@@ -25,13 +25,18 @@ import math
 import sys
 import xml.etree.ElementTree as ElementTree
 
-from . import interface, params
+from . import params
 from .model.rigid_link import cylinder_principal_moments
 
 
+def _number(value):
+    """Return a number as the shortest text that reads back to the same float."""
+    return repr(float(value))
+
+
 def _origin(parent, xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)):
-    ElementTree.SubElement(parent, 'origin', xyz=' '.join(f'{v:.12g}' for v in xyz),
-                           rpy=' '.join(f'{v:.12g}' for v in rpy))
+    ElementTree.SubElement(parent, 'origin', xyz=' '.join(_number(v) for v in xyz),
+                           rpy=' '.join(_number(v) for v in rpy))
 
 
 def _link(robot, name, mass, length, radius):
@@ -42,14 +47,14 @@ def _link(robot, name, mass, length, radius):
         element = ElementTree.SubElement(link, tag)
         _origin(element, (length / 2, 0.0, 0.0), along_x)
         geometry = ElementTree.SubElement(element, 'geometry')
-        ElementTree.SubElement(geometry, 'cylinder', radius=f'{radius:.12g}',
-                               length=f'{length:.12g}')
+        ElementTree.SubElement(geometry, 'cylinder', radius=_number(radius),
+                               length=_number(length))
     inertial = ElementTree.SubElement(link, 'inertial')
     _origin(inertial, (length / 2, 0.0, 0.0))
-    ElementTree.SubElement(inertial, 'mass', value=f'{mass:.12g}')
+    ElementTree.SubElement(inertial, 'mass', value=_number(mass))
     axial, transverse, _ = cylinder_principal_moments(mass, length, radius)
-    ElementTree.SubElement(inertial, 'inertia', ixx=f'{axial:.12g}', iyy=f'{transverse:.12g}',
-                           izz=f'{transverse:.12g}', ixy='0', ixz='0', iyz='0')
+    ElementTree.SubElement(inertial, 'inertia', ixx=_number(axial), iyy=_number(transverse),
+                           izz=_number(transverse), ixy='0', ixz='0', iyz='0')
 
 
 def urdf_text(values=None):
@@ -64,7 +69,7 @@ def urdf_text(values=None):
     robot = ElementTree.Element('robot', name='planar2dof')
     ElementTree.SubElement(robot, 'link', name='world')
     parent, offset = 'world', 0.0
-    names = interface.joint_names(len(values['link.mass']))
+    names = [f'joint{i + 1}' for i in range(len(values['link.mass']))]
     for i, joint_name in enumerate(names):
         link_name = f'link{i + 1}'
         _link(robot, link_name, values['link.mass'][i], values['link.length'][i],
@@ -74,9 +79,9 @@ def urdf_text(values=None):
         ElementTree.SubElement(joint, 'child', link=link_name)
         _origin(joint, (offset, 0.0, values['joint.gap'][i]))
         ElementTree.SubElement(joint, 'axis', xyz='0 0 1')
-        ElementTree.SubElement(joint, 'limit', lower=f'{-2 * math.pi:.12g}',
-                               upper=f'{2 * math.pi:.12g}',
-                               effort=f'{values["pid.effort_limit"][i]:.12g}', velocity='10')
+        ElementTree.SubElement(joint, 'limit', lower=_number(-2 * math.pi),
+                               upper=_number(2 * math.pi),
+                               effort=_number(values['pid.effort_limit'][i]), velocity='10')
         parent, offset = link_name, values['link.length'][i]
     ElementTree.SubElement(robot, 'link', name='tool0')
     tool = ElementTree.SubElement(robot, 'joint', name='tool0_fixed', type='fixed')

@@ -33,9 +33,9 @@ ARCHITECTURE = Path(__file__).resolve().parents[1] / 'ARCHITECTURE.md'
 LAYERS = (
     ('model', {'model'}),
     ('control', {'kinematics', 'trajectory', 'pid', 'integrator', 'integration_methods',
-                 'params', 'assembly', 'closed_loop', 'metrics', 'pacing', 'commands'}),
-    ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params',
-             'urdf'}),
+                 'params', 'description', 'urdf', 'assembly', 'closed_loop', 'metrics',
+                 'pacing', 'commands'}),
+    ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params'}),
     ('bag', {'bag'}),
     ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'simulate',
              'run_summary', 'report'}),

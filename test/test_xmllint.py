@@ -49,6 +49,7 @@ PYTHON_KEYS = {
     'pytest': 'python3-pytest',
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',
+    'urdf_parser_py': 'urdfdom_py',
     'yaml': 'python3-yaml',
 }
 

@@ -73,7 +73,12 @@ def combined(parts):
     :return: (total mass, common centre of mass, inertia about it); a zero total mass gives
         (0, origin, the sum of the inertias)
     """
-    parts = list(parts)
+    # A link without an inertial adds nothing; one part alone is returned as read, so that a
+    # URDF written from the parameters gives the very numbers it was written from.
+    parts = [part for part in parts if part[0] != 0.0 or np.any(np.asarray(part[2]) != 0.0)]
+    if len(parts) == 1:
+        m, c, tensor = parts[0]
+        return float(m), np.asarray(c, dtype=float), np.asarray(tensor, dtype=float)
     mass = float(sum(m for m, _, _ in parts))
     com = (sum(m * np.asarray(c, dtype=float) for m, c, _ in parts) / mass if mass > 0.0
            else np.zeros(3))

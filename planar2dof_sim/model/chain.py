@@ -16,8 +16,9 @@
 Junction structure of a serial chain: ground, N rigid links, N flexible joints.
 
 Joint i connects body i−1 (the ground for i = 1) at its distal port to link i at its
-proximal port. The chain gathers the joint efforts on every body (the 0-junctions of each
-body's velocity and angular velocity) and writes ẋ = f(x, τ).
+proximal port. The ground is body 0: row 0 of the packed link table, of which only the
+distal port (joint 1's frame) is read. The chain gathers the joint efforts on every body
+(the 0-junctions of each body's velocity and angular velocity) and writes ẋ = f(x, τ).
 
 State vector: the 13 states of each link in order, then two energy accounts, the actuator
 work [J] and the dissipated energy [J], integrated with the rest so that the energy balance
@@ -36,12 +37,13 @@ import math
 from numba import njit
 import numpy as np
 
-from .elements import add, torque_of, vec3, ZERO3
+from . import quaternion
+from .elements import add, torque_of, ZERO3
 from .joint import (child_axis, FlexibleJoint, joint_angle, joint_interaction,
                     JOINT_PARAMETERS, joint_spring_energy, tilt_angles)
-from .rigid_link import (body_port, DISTAL_OFFSET, Ground, ground_port, link_kinetic_energy,
+from .rigid_link import (body_port, DISTAL_PORT, Ground, ground_port, link_kinetic_energy,
                          LINK_PARAMETERS, link_potential_energy, link_rate, link_state,
-                         PROXIMAL_OFFSET, RigidLink, STATE_SIZE)
+                         PROXIMAL_PORT, RigidLink, STATE_SIZE)
 
 #: Columns of the per-joint output table :func:`chain_outputs` writes (one row per joint i
 #: and its child link i).
@@ -65,35 +67,35 @@ def chain_derivative(x, motor_torques, links, joints, xdot):
 
     :param x: state vector (13 per link, then the two energy accounts)
     :param motor_torques: actuator torque of each joint about its z axis [N·m] (array)
-    :param links: packed link parameters, one row per link
+    :param links: packed link parameters: row 0 the ground, then one row per link
     :param joints: packed joint parameters, one row per joint
     :param xdot: output array, same layout as ``x``
     """
-    n = links.shape[0]
-    parent = ground_port()
-    previous = link_state(x, 0, links[0])
+    n = joints.shape[0]
+    parent = ground_port(links[0])
+    previous = link_state(x, 0, links[1])
     force_previous = ZERO3
     torque_previous = ZERO3
     actuator_power = 0.0
     dissipated_power = 0.0
     for i in range(n):
-        s = link_state(x, STATE_SIZE * i, links[i])
-        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+        s = link_state(x, STATE_SIZE * i, links[i + 1])
+        child = body_port(s, links[i + 1], PROXIMAL_PORT)
         act = joint_interaction(parent, child, motor_torques[i], joints[i])
         if i > 0:
             force_previous = add(force_previous, act.force_parent_w)
             torque_previous = add(torque_previous, add(
                 act.torque_parent_w, torque_of(act.force_parent_w, parent.lever_w)))
-            link_rate(previous, force_previous, torque_previous, links[i - 1], xdot,
+            link_rate(previous, force_previous, torque_previous, links[i], xdot,
                       STATE_SIZE * (i - 1))
         force_previous = add(ZERO3, act.force_child_w)
         torque_previous = add(ZERO3, add(act.torque_child_w,
                                          torque_of(act.force_child_w, child.lever_w)))
         actuator_power += act.actuator_power
         dissipated_power += act.dissipated_power
-        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+        parent = body_port(s, links[i + 1], DISTAL_PORT)
         previous = s
-    link_rate(previous, force_previous, torque_previous, links[n - 1], xdot,
+    link_rate(previous, force_previous, torque_previous, links[n], xdot,
               STATE_SIZE * (n - 1))
     xdot[STATE_SIZE * n] = actuator_power
     xdot[STATE_SIZE * n + 1] = dissipated_power
@@ -108,12 +110,12 @@ def chain_outputs(x, motor_torques, links, joints, table, totals):
     :param totals: (:data:`TOTAL_ENTRIES`,) array: end effector [m], kinetic, spring and
         gravity energy [J], dissipated and actuator power [W]
     """
-    n = links.shape[0]
-    parent = ground_port()
+    n = joints.shape[0]
+    parent = ground_port(links[0])
     kinetic = spring = gravity = dissipated = actuator = 0.0
     for i in range(n):
-        s = link_state(x, STATE_SIZE * i, links[i])
-        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+        s = link_state(x, STATE_SIZE * i, links[i + 1])
+        child = body_port(s, links[i + 1], PROXIMAL_PORT)
         act = joint_interaction(parent, child, motor_torques[i], joints[i])
         row = table[i]
         row[OUT_ANGLE] = joint_angle(parent, child)
@@ -129,12 +131,12 @@ def chain_outputs(x, motor_torques, links, joints, table, totals):
             row[OUT_TORQUE + k] = act.torque_j[k]
         for k in range(4):
             row[OUT_ORIENTATION + k] = s.quaternion[k] / norm
-        kinetic += link_kinetic_energy(s, links[i])
+        kinetic += link_kinetic_energy(s, links[i + 1])
         spring += joint_spring_energy(parent, child, joints[i])
-        gravity += link_potential_energy(s, links[i])
+        gravity += link_potential_energy(s, links[i + 1])
         dissipated += act.dissipated_power
         actuator += act.actuator_power
-        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+        parent = body_port(s, links[i + 1], DISTAL_PORT)
     for k in range(3):
         totals[TOTAL_END_EFFECTOR + k] = parent.position_w[k]
     totals[TOTAL_KINETIC] = kinetic
@@ -154,16 +156,16 @@ def chain_outputs_along(states, motor_torques, links, joints, tables, totals):
 @njit(cache=True, error_model='numpy')
 def chain_joint_angles(x, links, angles, rates):
     """Write the joint angles [rad] and rates [rad/s] (what the encoders measure)."""
-    parent = ground_port()
-    for i in range(links.shape[0]):
-        s = link_state(x, STATE_SIZE * i, links[i])
-        child = body_port(s, vec3(links[i], PROXIMAL_OFFSET))
+    parent = ground_port(links[0])
+    for i in range(links.shape[0] - 1):
+        s = link_state(x, STATE_SIZE * i, links[i + 1])
+        child = body_port(s, links[i + 1], PROXIMAL_PORT)
         angles[i] = joint_angle(parent, child)
         r = parent.rotation
         rates[i] = (r[0][2] * (child.omega_w[0] - parent.omega_w[0])
                     + r[1][2] * (child.omega_w[1] - parent.omega_w[1])
                     + r[2][2] * (child.omega_w[2] - parent.omega_w[2]))
-        parent = body_port(s, vec3(links[i], DISTAL_OFFSET))
+        parent = body_port(s, links[i + 1], DISTAL_PORT)
 
 
 @njit(cache=True, error_model='numpy')
@@ -228,25 +230,28 @@ class SerialChain:
 
     :param links: list of :class:`RigidLink`, base first
     :param joints: list of :class:`FlexibleJoint`, joint i carries link i
-    :ivar link_parameters: (n, LINK_PARAMETERS) packed link rows the compiled code reads
+    :param ground: :class:`Ground`, joint 1's frame (default: the world frame)
+    :ivar link_parameters: (n + 1, LINK_PARAMETERS) packed rows the compiled code reads: the
+        ground's, then one per link
     :ivar joint_parameters: (n, JOINT_PARAMETERS) packed joint rows
     """
 
-    def __init__(self, links, joints):
+    def __init__(self, links, joints, ground=None):
         if len(links) != len(joints) or not links:
             raise ValueError('a chain needs as many joints as links, at least one; '
                              f'got {len(links)} links and {len(joints)} joints')
         self.links = list(links)
         self.joints = list(joints)
-        self.ground = Ground()
+        self.ground = Ground() if ground is None else ground
         self.n_links = len(links)
         self.state_size = STATE_SIZE * self.n_links + 2
         self._slices = [slice(STATE_SIZE * i, STATE_SIZE * (i + 1))
                         for i in range(self.n_links)]
         self.actuator_work_index = self.state_size - 2
         self.dissipated_energy_index = self.state_size - 1
-        self.link_parameters = np.array([link.packed() for link in self.links]).reshape(
-            self.n_links, LINK_PARAMETERS)
+        self.link_parameters = np.array(
+            [self.ground.packed()] + [link.packed() for link in self.links]).reshape(
+            self.n_links + 1, LINK_PARAMETERS)
         self.joint_parameters = np.array([joint.packed() for joint in self.joints]).reshape(
             self.n_links, JOINT_PARAMETERS)
 
@@ -254,8 +259,8 @@ class SerialChain:
     def from_parameters(cls, model):
         """Build the chain from a :class:`~planar2dof_sim.assembly.ModelParameters`."""
         gravity_w = np.array([0.0, 0.0, -model.gravity])
-        links = [RigidLink(f'link{i + 1}', model.mass[i], model.length[i], model.radius[i],
-                           gravity_w) for i in range(model.n_links)]
+        links = [RigidLink.cylinder(f'link{i + 1}', model.mass[i], model.length[i],
+                                    model.radius[i], gravity_w) for i in range(model.n_links)]
         joints = [FlexibleJoint(f'joint{i + 1}',
                                 (model.k_xy[i], model.k_xy[i], model.k_z[i]),
                                 (model.c_xy[i], model.c_xy[i], model.c_z[i]),
@@ -274,7 +279,7 @@ class SerialChain:
 
     def initial_state(self, joint_angles):
         """
-        Return the state of the arm at rest, flat, springs at their rest length.
+        Return the state of the arm at rest at the given angles, springs at rest length.
 
         :param joint_angles: θ_i [rad], one per joint
         :return: state vector (energy accounts zero)
@@ -285,11 +290,11 @@ class SerialChain:
                              f'got shape {joint_angles.shape}')
         x = np.zeros(self.state_size)
         parent = self.ground.distal_port()
-        heading = 0.0
         for link, joint, angle, sl in zip(self.links, self.joints, joint_angles, self._slices):
-            heading += angle
+            # The child's port: the joint frame turned by θ about its z, the gap along it.
             link.place(np.asarray(parent.position_w)
-                       + np.asarray(parent.rotation) @ joint.rest_offset_j, heading, x[sl])
+                       + np.asarray(parent.rotation) @ joint.rest_offset_j,
+                       quaternion.multiply(parent.quaternion, quaternion.about_z(angle)), x[sl])
             parent = link.distal_port(link.state(x[sl]))
         return x
 

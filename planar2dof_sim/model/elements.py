@@ -99,6 +99,20 @@ def mat_t_vec(m, v):
             m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
 
 
+@njit(cache=True, error_model='numpy')
+def row_times(a_row, b):
+    """Return one row of a · b: the row vector ``a_row`` times the 3×3 matrix ``b`` (rows)."""
+    return (a_row[0] * b[0][0] + a_row[1] * b[1][0] + a_row[2] * b[2][0],
+            a_row[0] * b[0][1] + a_row[1] * b[1][1] + a_row[2] * b[2][1],
+            a_row[0] * b[0][2] + a_row[1] * b[1][2] + a_row[2] * b[2][2])
+
+
+@njit(cache=True, error_model='numpy')
+def mat_mat(a, b):
+    """Return the product a · b of two 3×3 matrices given as tuples of rows."""
+    return (row_times(a[0], b), row_times(a[1], b), row_times(a[2], b))
+
+
 def skew(v):
     """
     Return the cross-product matrix [v×] of a 3-vector.
@@ -124,15 +138,19 @@ def translational_energy(momentum, mass):
 
 
 @njit(cache=True, error_model='numpy')
-def rotational_flow(angular_momentum_b, inverse_moments):
-    """Return ω_b = J⁻¹ h_b [rad/s] for h_b [kg·m²/s] and the diagonal J⁻¹ [1/(kg·m²)]."""
-    return mul(inverse_moments, angular_momentum_b)
+def rotational_flow(angular_momentum_b, inverse_inertia):
+    """
+    Return ω_b = J⁻¹ h_b [rad/s] for h_b [kg·m²/s].
+
+    :param inverse_inertia: J⁻¹ about the centre of mass, body frame, rows [1/(kg·m²)]
+    """
+    return mat_vec(inverse_inertia, angular_momentum_b)
 
 
 @njit(cache=True, error_model='numpy')
-def rotational_energy(angular_momentum_b, inverse_moments):
+def rotational_energy(angular_momentum_b, inverse_inertia):
     """Return the rotational kinetic energy ½ h·J⁻¹h [J]."""
-    return 0.5 * dot(angular_momentum_b, mul(inverse_moments, angular_momentum_b))
+    return 0.5 * dot(angular_momentum_b, mat_vec(inverse_inertia, angular_momentum_b))
 
 
 @njit(cache=True, error_model='numpy')
@@ -214,20 +232,26 @@ class RotationalInertia:
     """
     I element on the rotational multibond, body frame: flow ω_b = J⁻¹ h_b.
 
-    :param principal_moments: principal moments of inertia about the body axes [kg·m²]
+    :param inertia_b: inertia tensor about the centre of mass, body frame [kg·m²]
+        (symmetric positive definite 3×3; diagonal for a body on its principal axes)
     """
 
-    def __init__(self, principal_moments):
-        self.moments = np.asarray(principal_moments, dtype=float)
-        self.inverse_moments = 1.0 / self.moments
+    def __init__(self, inertia_b):
+        self.inertia = np.array(inertia_b, dtype=float).reshape(3, 3)
+        self.inverse_inertia = np.linalg.inv(self.inertia)
+
+    @property
+    def rows(self):
+        """Return J⁻¹ as the tuple of rows the compiled laws take [1/(kg·m²)]."""
+        return tuple(tuple(row) for row in self.inverse_inertia)
 
     def flow(self, angular_momentum_b):
         """Return the body angular velocity ω_b [rad/s] for h_b [kg·m²/s]."""
-        return np.array(rotational_flow(angular_momentum_b, self.inverse_moments))
+        return np.array(rotational_flow(angular_momentum_b, self.rows))
 
     def energy(self, angular_momentum_b):
         """Return the rotational kinetic energy ½ h·J⁻¹h [J]."""
-        return rotational_energy(angular_momentum_b, self.inverse_moments)
+        return rotational_energy(angular_momentum_b, self.rows)
 
 
 class EulerJunctionStructure:
@@ -243,20 +267,25 @@ class EulerJunctionStructure:
 
 class ModulatedTransformer:
     """
-    MTF from a body's centre of mass to a point fixed in the body.
+    MTF from a body's centre of mass to a port frame fixed in the body.
 
     Flow: v_point = v_cm + ω × r. Effort (the transpose): a force F at the point acts on the
     body as F at the centre of mass plus the torque r × F. ``r`` is the lever arm in the world
-    frame, r_w = R · r_b, so the modulation is the body orientation.
+    frame, r_w = R · r_b, so the modulation is the body orientation. The port's axes (a joint
+    frame, its z the joint axis) are fixed in the body: port to world is R · R_p.
 
-    :param offset_b: point position relative to the centre of mass, body frame [m]
+    :param offset_b: port origin relative to the centre of mass, body frame [m]
+    :param rotation_b: R_p, the port axes in the body frame (port to body, 3×3; default:
+        the body's own axes)
     """
 
     point_flow = staticmethod(point_flow)
     torque_of = staticmethod(torque_of)
 
-    def __init__(self, offset_b):
+    def __init__(self, offset_b, rotation_b=None):
         self.offset_b = np.asarray(offset_b, dtype=float)
+        self.rotation_b = (np.eye(3) if rotation_b is None
+                           else np.array(rotation_b, dtype=float))
 
     def lever_arm(self, rotation):
         """Return r_w = R · r_b [m] for the body rotation matrix R (body to world)."""

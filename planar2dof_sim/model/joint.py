@@ -29,6 +29,10 @@ for joint 2). With Δ = x_child − x_parent the separation of the two attachmen
   on the relative angular velocity ω_rel,j = R_jᵀ(ω_child − ω_parent), x and y components.
 - rotation about joint z is free: the actuator (an effort source, the PID torque) acts
   equal and opposite on the two bodies about the joint z axis.
+- end stops (optional, a URDF joint's position limits): past a limit the joint angle θ
+  meets a C element (stiffness k_s) and an R element (damping c_s) about joint z, in
+  parallel: τ_s = −k_s δ − c_s θ̇ with δ the angle past the limit, zero inside the limits.
+  Its energy ½ k_s δ² is counted with the springs and its power c_s θ̇² with the dampers.
 """
 
 from collections import namedtuple
@@ -43,9 +47,12 @@ from .elements import (add, cross, Damper, damper_dissipation, damper_effort, ma
 
 #: Layout of a joint's packed parameter row (:meth:`FlexibleJoint.packed`): translational
 #: stiffness K_t [N/m] and damping C_t [N·s/m] (x, y, z), tilt stiffness (k_x, k_y)
-#: [N·m/rad], rotational damping (c_x, c_y, 0) [N·m·s/rad], spring rest offset (0, 0, gap) [m].
-STIFFNESS, DAMPING, TILT_STIFFNESS, TILT_DAMPING, REST_OFFSET = 0, 3, 6, 8, 11
-JOINT_PARAMETERS = 14
+#: [N·m/rad], rotational damping (c_x, c_y, 0) [N·m·s/rad], spring rest offset (0, 0, gap) [m],
+#: the end stops' lower and upper limits [rad] (∓inf: none), stiffness k_s [N·m/rad] and
+#: damping c_s [N·m·s/rad].
+(STIFFNESS, DAMPING, TILT_STIFFNESS, TILT_DAMPING, REST_OFFSET, LIMITS, STOP_STIFFNESS,
+ STOP_DAMPING) = 0, 3, 6, 8, 11, 14, 16, 17
+JOINT_PARAMETERS = 18
 
 #: What a joint does to its two bodies at one instant (3-tuples): force_child_w and
 #: torque_child_w (on the child at its port, world frame [N], [N·m]), force_parent_w and
@@ -101,6 +108,27 @@ def joint_displacement(parent, child, rest_offset_j):
 
 
 @njit(cache=True, error_model='numpy')
+def joint_angle(parent, child):
+    """Return the joint angle: the child's twist about joint z relative to the parent [rad]."""
+    relative = quaternion.multiply_t(quaternion.conjugate_t(parent.quaternion), child.quaternion)
+    return quaternion.twist_angle(relative)
+
+
+@njit(cache=True, error_model='numpy')
+def end_stop_penetration(parent, child, packed):
+    """Return δ, how far the joint angle is past a limit [rad] (0 inside, no limits: 0)."""
+    lower, upper = packed[LIMITS], packed[LIMITS + 1]
+    if lower == -math.inf and upper == math.inf:
+        return 0.0
+    angle = joint_angle(parent, child)
+    if angle > upper:
+        return angle - upper
+    if angle < lower:
+        return angle - lower
+    return 0.0
+
+
+@njit(cache=True, error_model='numpy')
 def joint_interaction(parent, child, motor_torque, packed):
     """
     Return the :data:`JointInteraction` of two ports under a motor torque.
@@ -108,7 +136,7 @@ def joint_interaction(parent, child, motor_torque, packed):
     :param parent: parent :data:`~planar2dof_sim.model.rigid_link.Port`
     :param child: child port
     :param motor_torque: actuator torque about the joint z axis, on the child [N·m]
-    :param packed: the joint's parameter row (:data:`STIFFNESS` … :data:`REST_OFFSET`)
+    :param packed: the joint's parameter row (:data:`STIFFNESS` … :data:`STOP_DAMPING`)
     """
     frame = parent.rotation
     separation_w, d_j = joint_displacement(parent, child, vec3(packed, REST_OFFSET))
@@ -123,31 +151,31 @@ def joint_interaction(parent, child, motor_torque, packed):
     torque_j = sub(tilt_torque_on_child((packed[TILT_STIFFNESS], packed[TILT_STIFFNESS + 1]),
                                         child_axis(parent, child)),
                    damper_effort(tilt_damping, omega_rel_j))
-    torque_j = (torque_j[0], torque_j[1], torque_j[2] + motor_torque)
+    dissipated = (damper_dissipation(damping, d_rate_j)
+                  + damper_dissipation(tilt_damping, omega_rel_j))
+    stop_torque = 0.0
+    penetration = end_stop_penetration(parent, child, packed)
+    if penetration != 0.0:
+        stop_torque = -packed[STOP_STIFFNESS] * penetration - packed[STOP_DAMPING] * omega_rel_j[2]
+        dissipated += packed[STOP_DAMPING] * omega_rel_j[2] * omega_rel_j[2]
+    torque_j = (torque_j[0], torque_j[1], torque_j[2] + motor_torque + stop_torque)
 
     force_w = mat_vec(frame, force_j)
     torque_w = mat_vec(frame, torque_j)
     return JointInteraction(
         force_w, torque_w, neg(force_w), sub(cross(force_w, separation_w), torque_w),
-        force_j, torque_j, d_j, omega_rel_j,
-        damper_dissipation(damping, d_rate_j) + damper_dissipation(tilt_damping, omega_rel_j),
-        motor_torque * omega_rel_j[2])
-
-
-@njit(cache=True, error_model='numpy')
-def joint_angle(parent, child):
-    """Return the joint angle: the child's twist about joint z relative to the parent [rad]."""
-    relative = quaternion.multiply_t(quaternion.conjugate_t(parent.quaternion), child.quaternion)
-    return quaternion.twist_angle(relative)
+        force_j, torque_j, d_j, omega_rel_j, dissipated, motor_torque * omega_rel_j[2])
 
 
 @njit(cache=True, error_model='numpy')
 def joint_spring_energy(parent, child, packed):
-    """Return the energy stored in the translational and tilt springs [J]."""
+    """Return the energy stored in the translational, tilt and end-stop springs [J]."""
     _, d_j = joint_displacement(parent, child, vec3(packed, REST_OFFSET))
+    penetration = end_stop_penetration(parent, child, packed)
     return (spring_energy(vec3(packed, STIFFNESS), d_j)
             + tilt_energy((packed[TILT_STIFFNESS], packed[TILT_STIFFNESS + 1]),
-                          child_axis(parent, child)))
+                          child_axis(parent, child))
+            + 0.5 * packed[STOP_STIFFNESS] * penetration * penetration)
 
 
 class TiltSpring:
@@ -176,6 +204,28 @@ class TiltSpring:
         return np.array(tilt_torque_on_child((self.k_x, self.k_y), u_j))
 
 
+class EndStop:
+    """
+    C and R elements about joint z that act past a position limit (the joint's end stops).
+
+    :param lower: lower limit of the joint angle [rad] (−inf: none)
+    :param upper: upper limit [rad] (inf: none)
+    :param stiffness: k_s [N·m/rad]
+    :param damping: c_s [N·m·s/rad]
+    """
+
+    def __init__(self, lower, upper, stiffness, damping):
+        if not lower < upper:
+            raise ValueError(f'end stop: lower limit {lower} rad must be below the upper '
+                             f'limit {upper} rad')
+        self.lower, self.upper = float(lower), float(upper)
+        self.stiffness, self.damping = float(stiffness), float(damping)
+
+
+#: No end stops: the joint turns freely (a continuous joint, or the paper's arm).
+FREE = EndStop(-math.inf, math.inf, 0.0, 0.0)
+
+
 class FlexibleJoint:
     """
     A revolute joint about z made of springs and dampers in the other five directions.
@@ -183,25 +233,30 @@ class FlexibleJoint:
     The chain reads the parameters through :meth:`packed` when it is built; change a joint
     by building a new chain.
 
-    :param name: joint name, e.g. ``joint1``
+    :param name: joint name, e.g. ``joint1`` (a URDF joint name for a read arm)
     :param stiffness_xyz: translational stiffness (k_x, k_y, k_z) [N/m]
     :param damping_xyz: translational damping (c_x, c_y, c_z) [N·s/m]
     :param tilt_stiffness_xy: rotational stiffness about joint x, y [N·m/rad]
     :param tilt_damping_xy: rotational damping about joint x, y [N·m·s/rad]
     :param gap: spring rest length along joint z between the two attachment points [m]
+    :param end_stop: :class:`EndStop` (default :data:`FREE`)
+    :param effort_limit: the actuator's symmetric torque limit [N·m] (the plant saturates
+        commands to it; inf: none)
     """
 
     child_axis = staticmethod(child_axis)
     angle = staticmethod(joint_angle)
 
     def __init__(self, name, stiffness_xyz, damping_xyz, tilt_stiffness_xy, tilt_damping_xy,
-                 gap=0.0):
+                 gap=0.0, end_stop=FREE, effort_limit=math.inf):
         self.name = name
         self.translational_spring = Spring(stiffness_xyz)
         self.translational_damper = Damper(damping_xyz)
         self.tilt_spring = TiltSpring(tilt_stiffness_xy)
         self.tilt_damper = Damper([tilt_damping_xy[0], tilt_damping_xy[1], 0.0])
         self.rest_offset_j = np.array([0.0, 0.0, float(gap)])
+        self.end_stop = end_stop
+        self.effort_limit = float(effort_limit)
         self._packed = self.packed()
 
     def packed(self):
@@ -212,6 +267,9 @@ class FlexibleJoint:
         row[TILT_STIFFNESS:TILT_STIFFNESS + 2] = (self.tilt_spring.k_x, self.tilt_spring.k_y)
         row[TILT_DAMPING:TILT_DAMPING + 3] = self.tilt_damper.damping
         row[REST_OFFSET:REST_OFFSET + 3] = self.rest_offset_j
+        row[LIMITS:LIMITS + 2] = (self.end_stop.lower, self.end_stop.upper)
+        row[STOP_STIFFNESS] = self.end_stop.stiffness
+        row[STOP_DAMPING] = self.end_stop.damping
         return row
 
     def displacement(self, parent, child):

@@ -26,6 +26,7 @@ import math
 
 from numba import njit
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 @njit(cache=True, error_model='numpy')
@@ -117,6 +118,18 @@ def about_z(angle):
 def rate(q, omega_b):
     """Return q̇ = ½ q ⊗ (0, ω_b) as an array (:func:`rate_t`)."""
     return np.array(rate_t(q, omega_b))
+
+
+def from_matrix(rotation_matrix):
+    """
+    Return the unit quaternion (w, x, y, z) of a rotation matrix (scipy's conversion).
+
+    :param rotation_matrix: 3×3 rotation matrix (body to world)
+    :return: array (w, x, y, z) with w ≥ 0; the identity gives exactly (1, 0, 0, 0)
+    """
+    x, y, z, w = Rotation.from_matrix(np.asarray(rotation_matrix, dtype=float)).as_quat(
+        canonical=True)
+    return np.array([w, x, y, z])
 
 
 @njit(cache=True, error_model='numpy')
