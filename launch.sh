@@ -10,7 +10,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
   cat <<USAGE
 usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none]
-                   [--duration S] [--params FILE]
+                   [--duration S] [--params FILE] [--urdf FILE [--compliance FILE]]
                    [--no-record] [--no-report] [--bag NAME] [--namespace NS]
   --lockstep     step when every PID answered the current step (default; deterministic)
   --realtime     lockstep paced by the wall clock (sim time falls behind when the node
@@ -20,7 +20,12 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none
                  waits for yours to answer every joint (run it beside, on the same
                  ROS_DOMAIN_ID: e.g. python examples/computed_torque_controller.py)
   --duration S   simulated time [s] (default: run_duration, 10 s)
-  --params FILE  ROS parameter file (default: the installed config/params.yaml)
+  --params FILE  ROS parameter file (default: the installed config/params.yaml; with
+                 --urdf: one that holds the arm's home pose with PIDs tuned to it, written
+                 to the run's log folder by planar2dof_sim.description.arm_parameters)
+  --urdf FILE    simulate this serial arm (robot_description_file): one PID per URDF joint
+  --compliance FILE  springs and dampers of its joints (compliance_file; default: the
+                 documented defaults)
   --no-record    do not start the recorder (and write no report)
   --no-report    record, but do not write the figures and report.md
   --bag NAME     bag directory name under bags/ (default: run_<date>_<time>, then
@@ -30,7 +35,7 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none
 USAGE
 }
 mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace=''
-controller=pid
+controller=pid urdf='' compliance=''
 while [ $# -gt 0 ]; do
   case "$1" in
     --realtime) mode=realtime ;;
@@ -44,6 +49,8 @@ while [ $# -gt 0 ]; do
       esac ;;
     --duration) duration=${2:?--duration needs a value}; shift ;;
     --params) params_file=$(realpath "${2:?--params needs a file}"); shift ;;
+    --urdf) urdf=$(realpath "${2:?--urdf needs a file}"); shift ;;
+    --compliance) compliance=$(realpath "${2:?--compliance needs a file}"); shift ;;
     --no-record) record=0 ;;
     --no-report) report=0 ;;
     --bag) bag_name=${2:?--bag needs a name}; shift ;;
@@ -68,9 +75,30 @@ ns_args=()
 run_id=${bag_name:-run_$(date +%Y%m%d_%H%M%S)${namespace:+_${namespace//\//_}}}
 logs="log/runs/$run_id"
 mkdir -p "$logs" bags
+[ -n "$compliance" ] && [ -z "$urdf" ] && { echo "launch.sh: --compliance needs --urdf" >&2; exit 2; }
+if [ -n "$urdf" ] && [ -z "$params_file" ]; then
+  params_file="$logs/arm_params.yaml"
+  python3 -m planar2dof_sim.description.arm_parameters "$urdf" ${compliance:+--compliance "$compliance"} \
+    > "$params_file" || exit 2
+fi
 [ -n "$params_file" ] || params_file="$root/install/planar2dof_sim/share/planar2dof_sim/config/params.yaml"
 common=(--params-file "$params_file" -p "plant.mode:=$mode" -p "wait_for_recorder:=$([ $record = 1 ] && echo true || echo false)")
 [ -n "$duration" ] && common+=(-p "run_duration:=$duration")
+[ -n "$urdf" ] && common+=(-p "robot_description_file:=$urdf")
+[ -n "$compliance" ] && common+=(-p "compliance_file:=$compliance")
+# The joints' names, base first (the URDF's, or joint1 … jointN): one PID each.
+read -r -a joint_names < <(python3 - "$params_file" "$urdf" "$compliance" <<'PY'
+import sys
+from planar2dof_sim import assembly, params
+path, urdf, compliance = sys.argv[1:]
+overrides = {'robot_description_file': urdf, 'compliance_file': compliance} if urdf else {}
+try:
+    print(' '.join(assembly.joint_names(params.load(path, overrides=overrides))))
+except ValueError as error:
+    sys.exit(f'launch.sh: {error}')
+PY
+) && [ ${#joint_names[@]} -gt 0 ] || exit 2
+joints=${#joint_names[@]}
 
 exe() {  # ros2 run where a ROS install provides it, else the same installed executable
   if command -v ros2 >/dev/null 2>&1; then echo "ros2 run planar2dof_sim $1"
@@ -119,7 +147,8 @@ trap 'stop_all; reap; exit 130' INT TERM
 if [ $record = 1 ]; then
   bag="bags/$run_id"
   [ -e "$bag" ] && { echo "launch.sh: $bag exists; choose another --bag" >&2; exit 2; }
-  start recorder recorder --ros-args "${ns_args[@]}" -p "bag_path:=$root/$bag"
+  names_list=$(IFS=,; echo "${joint_names[*]}")
+  start recorder recorder --ros-args "${ns_args[@]}" -p "bag_path:=$root/$bag" -p "joint_names:=[$names_list]"
   for _ in $(seq 300); do
     grep -q 'recorder ready:' "$logs/recorder.log" 2>/dev/null && break
     kill -0 "${pids[recorder]}" 2>/dev/null || break
@@ -128,14 +157,13 @@ if [ $record = 1 ]; then
   grep -q 'recorder ready:' "$logs/recorder.log" || { cat "$logs/recorder.log" >&2; stop_all; exit 1; }
 fi
 start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
-joints=$(python3 -c "from planar2dof_sim import params; print(len(params.load('$params_file')['link.mass']))")
 # --controller none starts no PID: the user's node answers for every joint in their place,
 # and the plant (plant.wait_for_controllers) waits for it.
 pid_joints='' controllers_text="$joints PID(s)" controller_nodes=1
 [ "$controller" = pid ] && pid_joints=$(seq "$joints") && controller_nodes=$joints
 [ "$controller" = none ] && controllers_text="no controller (the plant waits for yours on ROS_DOMAIN_ID $ROS_DOMAIN_ID)"
 for j in $pid_joints; do
-  start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=joint$j" "${common[@]}"
+  start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=${joint_names[$((j - 1))]}" "${common[@]}"
 done
 start plant plant --ros-args "${ns_args[@]}" "${common[@]}" -p "plant.wait_for_controllers:=$controller_nodes"
 echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $controllers_text$([ $record = 1 ] && echo ', recorder'); logs in $logs/"

@@ -139,6 +139,26 @@ class ParamSpec:
         return [float(v) for v in value]
 
 
+class YamlLoader(yaml.SafeLoader):
+    """
+    PyYAML's safe loader, reading numbers as YAML 1.2 and ROS's parameter parser do.
+
+    PyYAML follows YAML 1.1, where ``1e6`` and ``1.0e6`` (no sign in the exponent) are
+    strings: a stiffness written that way would be refused as text.
+    """
+
+
+YamlLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9][0-9_]*)?(?:\.[0-9_]*)?[eE][-+]?[0-9]+$'),
+    list('-+0123456789.'))
+
+
+def safe_load(stream):
+    """Return the YAML document of a text or stream, read with :class:`YamlLoader`."""
+    return yaml.load(stream, Loader=YamlLoader)
+
+
 def fixed_substeps(control_period, max_step):
     """
     Return the number of fixed sub-steps of length ``max_step`` [s] in ``control_period`` [s].
@@ -354,9 +374,9 @@ def _read_section(where, node, section, flat, gains):
         elif pid and 'pid.' + name in GAINS:
             gains.setdefault('pid.' + name, {})[int(pid.group(1)) - 1] = value
         elif pid and name == 'joint_name':
-            if value != f'joint{pid.group(1)}':
-                raise ParameterError(f'joint_name = {value!r} in {where}: the section of '
-                                     f'{node} holds the gains of joint{pid.group(1)}')
+            if not isinstance(value, str) or not value:
+                raise ParameterError(f'joint_name = {value!r} in {where} must be the name of '
+                                     f'joint {pid.group(1)} (a string)')
         elif pid:
             raise ParameterError(f'{name} in {where} is not a parameter of a PID; it declares '
                                  'joint_name, ' + ', '.join(
@@ -372,17 +392,20 @@ def _gain_arrays(path, flat, gains):
     """
     Return the schema's per-joint gain values from the PID sections and the defaults.
 
-    :param flat: the file's other values (its link.mass sets the number of joints)
+    :param flat: the file's other values (the first per-joint array it holds, initial
+        positions first, sets the number of joints; without one, link.mass's default)
     :param gains: {schema gain name: {joint index: value}}
     :raises ParameterError: for a section of a joint the arm lacks, a joint's gain that is
         neither given nor defaulted, or anti-windup strategies that differ between joints
     """
-    mass = flat.get('link.mass', SCHEMA['link.mass'].default)
-    n_joints = len(mass) if isinstance(mass, list) else len(SCHEMA['link.mass'].default)
+    urdf = flat.get('robot_description_file')
+    sizing = next((name for name in PER_LINK if isinstance(flat.get(name), list)
+                   and not (urdf and name.startswith(PAPER_ARM))), None)
+    n_joints = len(flat[sizing] if sizing else SCHEMA['link.mass'].default)
     extra = sorted(j for given in gains.values() for j in given if j >= n_joints)
     if extra:
         raise ParameterError(f'section /**/{pid_node_name(extra[0])} of {path!r}: the arm has '
-                             f'{n_joints} joints (the length of link.mass)')
+                             f'{n_joints} joints (the length of {sizing or "link.mass"})')
     arrays = {}
     for name in GAINS:
         spec, given = SCHEMA[name], gains.get(name, {})
@@ -424,7 +447,7 @@ def read_yaml(path):
     """
     try:
         with open(path, encoding='utf-8') as stream:
-            tree = yaml.safe_load(stream) or {}
+            tree = safe_load(stream) or {}
     except (OSError, yaml.YAMLError) as error:
         raise ParameterError(f'parameter file {path!r} cannot be read: {error}') from error
     if not isinstance(tree, dict):
@@ -548,9 +571,12 @@ def ros_parameter_file(values=None):
     :param values: complete flat parameters (default: the schema defaults)
     """
     values = values or {name: spec.default for name, spec in SCHEMA.items()}
+    # A URDF run reads no link.* and joint.*: its file does not hold them.
+    urdf = values.get('robot_description_file')
     tree = {'/**': {'ros__parameters': nest(
-        {name: value for name, value in values.items() if name not in GAINS})}}
-    for j in range(len(values['link.mass'])):
+        {name: value for name, value in values.items() if name not in GAINS
+         and not (urdf and name.startswith(PAPER_ARM))})}}
+    for j in range(len(values['pid.kp'])):
         tree['/**/' + pid_node_name(j)] = {'ros__parameters': {
             name[len('pid.'):]: values[name][j] if SCHEMA[name].is_array else values[name]
             for name in GAINS}}

@@ -46,12 +46,19 @@ class JointPid(Node):
         """Declare and check the parameters, then wait for states and setpoints."""
         super().__init__('pid')
         self.declare_parameter('joint_name', 'joint1', ParameterDescriptor(
-            description='joint this controller drives: joint1 … jointN', read_only=True))
+            description="joint this controller drives: joint1 … jointN, or a URDF joint's "
+            'name (then the node is named pid_jointN, N its place in the chain)',
+            read_only=True))
         self.joint = self.get_parameter('joint_name').value
-        number = re.fullmatch(r'joint([1-9][0-9]*)', str(self.joint))
-        if number is None:
-            raise params.ParameterError(f'joint_name = {self.joint!r} is out of range: must '
-                                        'be joint1, joint2 … (jointN of an N-link arm)')
+        # Joint N's default gains and file section: from the node name pid_jointN
+        # (launch.sh's), else from a joint named jointN.
+        number = (params.PID_NODE.fullmatch(self.get_name())
+                  or re.fullmatch(r'joint([1-9][0-9]*)', str(self.joint)))
+        if not isinstance(self.joint, str) or not self.joint or number is None:
+            raise params.ParameterError(
+                f'joint_name = {self.joint!r} is out of range: must be joint1, joint2 … '
+                '(jointN of an N-link arm), or a URDF joint name with the node named '
+                'pid_jointN (-r __node:=pid_jointN)')
         self.index = int(number.group(1)) - 1
         self._specs = own_specs(self.index)
         self.parameters = NodeParameters(self, changeable=GAIN_FIELDS, on_change=self._on_change,

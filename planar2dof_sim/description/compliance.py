@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from ..params import ParameterError, ParamSpec
+from ..params import ParameterError, ParamSpec, safe_load
 
 #: Every key of a joint's compliance: (spec, number of entries; 0 for a scalar).
 FIELDS = {spec.name: (spec, size) for spec, size in (
@@ -44,9 +44,9 @@ FIELDS = {spec.name: (spec, size) for spec, size in (
                'translational stiffness along joint x, y, z', minimum=0.0, per='list'), 3),
     (ParamSpec('damping', [1.0e3, 1.0e3, 1.0e3], 'N·s/m',
                'translational damping along joint x, y, z', minimum=0.0, per='list'), 3),
-    (ParamSpec('tilt_stiffness', [1.0e4, 1.0e4], 'N·m/rad',
+    (ParamSpec('tilt_stiffness', [1.0e5, 1.0e5], 'N·m/rad',
                'rotational stiffness about joint x, y', minimum=0.0, per='list'), 2),
-    (ParamSpec('tilt_damping', [5.0, 5.0], 'N·m·s/rad',
+    (ParamSpec('tilt_damping', [20.0, 20.0], 'N·m·s/rad',
                'rotational damping about joint x, y', minimum=0.0, per='list'), 2),
     (ParamSpec('gap', 0.0, 'm', 'rest length of the springs along joint z', minimum=0.0), 0),
     (ParamSpec('end_stop_stiffness', 1.0e3, 'N·m/rad',
@@ -79,8 +79,9 @@ class JointCompliance:
     end_stop_damping: float
 
 
-#: The documented defaults: a stiff joint (1 µm per N, 0.1 mrad per N·m) that still lets
-#: an explicit integrator take control-period steps on arms of a few kilograms.
+#: The documented defaults: a stiff joint (1 µm per N, 10 µrad per N·m), stiff enough
+#: that PIDs of 40 rad/s bandwidth (:mod:`.arm_parameters`) stay well below its modes on
+#: arms of a few kilograms, soft enough for the explicit integrator to keep up.
 DEFAULTS = JointCompliance(**{name: (tuple(spec.default) if size else spec.default)
                               for name, (spec, size) in FIELDS.items()})
 
@@ -117,7 +118,7 @@ def read_compliance(text, joint_names, source='compliance'):
     :raises ParameterError: one line naming the joint, the key and the accepted range
     """
     try:
-        tree = yaml.safe_load(text) or {}
+        tree = safe_load(text) or {}
     except yaml.YAMLError as error:
         raise ParameterError(f'{source}: not valid YAML: {error}') from None
     if not isinstance(tree, dict) or set(tree) - {'default', 'joints'}:
