@@ -24,7 +24,11 @@ effective inertia J about that joint at home (:func:`effective_inertias`):
     kp = J ω², kd = 2 ζ J ω, ki = kp ω / 10,
 
 a critically damped (ζ = 1) loop of bandwidth ω (:data:`BANDWIDTH`) with an integral that
-takes the gravity load within a few 1/ω; the effort limit is the URDF's.
+takes the gravity load within a few 1/ω; the effort limit is the URDF's. The rate error is
+low-passed over :data:`DERIVATIVE_FILTER_PERIODS` control periods: near the sampling
+frequency a light link between two compliant joints moves on its joint springs alone, and
+the derivative gain, meeting only that link's inertia there, would drive it unstable at
+half the sampling rate.
 """
 
 import argparse
@@ -39,6 +43,8 @@ from .urdf_reader import read_urdf_file
 
 #: Closed-loop bandwidth ω of the tuned PIDs [rad/s].
 BANDWIDTH = 40.0
+#: Time constant of the derivative filter, in control periods.
+DERIVATIVE_FILTER_PERIODS = 2
 #: Effort limit of a joint whose URDF gives none [N·m].
 UNLIMITED_EFFORT = 1000.0
 
@@ -112,7 +118,7 @@ def arm_values(description, urdf_path, compliance_path=''):
         'trajectory.via_times': [duration / 2], 'trajectory.via_frame': 'joint',
         'pid.kp': list(inertia * BANDWIDTH ** 2), 'pid.kd': list(2.0 * inertia * BANDWIDTH),
         'pid.ki': list(inertia * BANDWIDTH ** 3 / 10.0),
-        'pid.derivative_filter_tau': [0.0] * n,
+        'pid.derivative_filter_tau': [DERIVATIVE_FILTER_PERIODS * values['control_period']] * n,
         'pid.effort_limit': [UNLIMITED_EFFORT if joint.effort is None else joint.effort
                              for joint in description.joints],
         'pid.tracking_time_constant': [values['pid.tracking_time_constant'][0]] * n,
