@@ -23,7 +23,8 @@ PACKAGE = 'planar2dof_sim'
 setup(
     name=PACKAGE,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    # Only the package: harness/ and bench/ (the tests' and benchmarks') stay in the repository.
+    packages=find_packages(include=[PACKAGE, PACKAGE + '.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),

@@ -15,7 +15,7 @@
 """
 Benchmark of the physics core: prints figures, never asserts on time.
 
-:usage: ``python bench/bench_core.py [--duration S] [--methods DOPRI5,RK4,RK4@5e-5,...]``
+:usage: ``python -m bench.bench_core [--duration S] [--methods DOPRI5,RK4,RK4@5e-5,...]``
     (``METHOD@STEP`` sets integrator.max_step; ``--reference scipy`` for a DOP853 reference)
 
 1. µs per evaluation of the compiled right-hand side: called from Python through
@@ -30,19 +30,15 @@ Benchmark of the physics core: prints figures, never asserts on time.
 """
 
 import argparse
-from pathlib import Path
 import statistics
-import sys
 import time
 
+from harness.references import lagrangian_two_link
 from numba import njit
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 from planar2dof_sim.model.chain import chain_derivative
 from scipy.integrate import solve_ivp
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from test_model import lagrangian_two_link  # noqa: E402  (the tests' rigid reference)
 
 ANGLE_BOUND = 1e-5  # rad: the accuracy a method must keep to count as a candidate
 DEFAULT_METHODS = 'DOPRI5,RK4,RK4@1.25e-4,RK4@5e-5,RK45,DOP853,LSODA'

@@ -18,20 +18,20 @@ The performance benchmark: seven figures, each beside a reference measured in th
 :usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
 
 1. Plant right-hand side [µs per evaluation]: the compiled flexible model against MuJoCo's
-   ``mj_forward`` of the equivalent model (bench/mujoco_reference.py).
+   ``mj_forward`` of the equivalent model (bench.mujoco_reference).
 2. Offline maneuver [s of wall time for the paper's 10 s]: the fastest integrator method
    that keeps the joint angles within 1e-5 rad of a tight-tolerance run, against the MuJoCo
    model (RK4 at 100 µs) under the same PID and trajectory at 1 ms; the largest joint-angle
    difference between the two models is printed too.
 3. Closed loop over DDS [control steps per s]: the lockstep node set (plant, trajectory,
    two PIDs, separate processes) against an rclpy ping-pong between two processes with the
-   same messages, QoS and executor (bench/dds_pingpong.py); also its real-time factor.
+   same messages, QoS and executor (bench.dds_pingpong); also its real-time factor.
 4. Free-running mode [share of periods within ±10 % of 1 ms]: the plant's timer in the
    running node set against a bare timer of the same executor in an otherwise idle process,
    and a plain sleep-until-deadline loop under SCHED_FIFO without ROS (the machine's own
    limit); the rate, p50 / p99 periods, command ages and CPU per node are printed beside.
 5. Recorder [messages per s with 0 drops]: the recorder alone against the rate the node
-   set produces when it is recorded (bench/recorder_throughput.py).
+   set produces when it is recorded (bench.recorder_throughput).
 6. Realtime, recorded as launch.sh records it [real-time factor, max tracking error]: the
    paced realtime mode and the free-running one, calm and beside a CPU-bound process at
    normal priority, against lockstep's tracking error (the offline loop's).
@@ -43,19 +43,12 @@ count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
 """
 
 import argparse
-from pathlib import Path
 import statistics
-import sys
 
+from bench import bench_core, dds_pingpong, mujoco_reference, node_set_bench
+from bench import recorder_throughput
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_core  # noqa: E402, I100  (the scripts beside this one)
-import dds_pingpong  # noqa: E402
-import mujoco_reference  # noqa: E402
-import node_set_bench  # noqa: E402
-import recorder_throughput  # noqa: E402
 
 #: Methods tried for the offline maneuver (METHOD or METHOD@max_step); the fastest within
 #: bench_core.ANGLE_BOUND of the tight run wins. RK4's default max_step is 1.25e-4 s.

@@ -15,7 +15,7 @@
 """
 The middleware's limit on lockstep: JointState round trips per second between two processes.
 
-:usage: ``source scripts/env.sh && python bench/dds_pingpong.py [--duration S] [--repeats N]``
+:usage: ``source scripts/env.sh && python -m bench.dds_pingpong [--duration S] [--repeats N]``
 
 One process plays the plant: it publishes a /joint_states JointState of two joints (names,
 position, velocity, effort, stamped with the step), waits for the answer and publishes the
@@ -53,6 +53,8 @@ import sys
 import tempfile
 import time
 
+#: The repository root: the children run as ``python -m bench.dds_pingpong`` from there.
+ROOT = Path(__file__).resolve().parents[1]
 #: Executors to choose from: name -> what the report calls it.
 EXECUTORS = {'single': 'SingleThreadedExecutor', 'events': 'EventsExecutor'}
 #: Default ROS_DOMAIN_ID (this benchmark's range is 200 … 215).
@@ -295,7 +297,7 @@ class _Child:
 
     def __init__(self, args, env):
         self.process = subprocess.Popen(
-            [sys.executable, str(Path(__file__).resolve())] + args, env=env,
+            [sys.executable, '-m', __spec__.name] + args, env=env, cwd=ROOT,
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
             text=True)
         self.killed = False

@@ -15,7 +15,7 @@
 """
 Print README's delay-margin table: the paper's maneuver under a command delay, old and new gains.
 
-:usage: ``source scripts/env.sh && python bench/delay_margin.py`` (about 10 s)
+:usage: ``source scripts/env.sh && python -m bench.delay_margin`` (about 10 s)
 
 Offline (``closed_loop.run(..., command_delay=N)``, DOPRI5 at the default tolerances, 10 s):
 per delay, the max tracking error of each joint [°] and the share of control steps where a
@@ -24,14 +24,10 @@ ones. The last column is the delay floor max |q_des(t) − q_des(t + τ)|: a loo
 what it sees, q(t − τ), runs τ ahead of the plan, so no gains get below it.
 """
 
-from pathlib import Path
 import sys
 
 import numpy as np
-
-# The working tree's package, not an installed copy that may predate it.
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from planar2dof_sim import assembly, closed_loop, metrics, params  # noqa: E402, I100
+from planar2dof_sim import assembly, closed_loop, metrics, params
 
 #: The defaults before issue 11 (kp, ki, kd per joint; no derivative filter).
 OLD_GAINS = {'pid.kp': [3.0, 0.6], 'pid.ki': [6.0, 1.2], 'pid.kd': [0.25, 0.05],

@@ -15,7 +15,7 @@
 """
 An equivalent MuJoCo model of the flexible arm: the benchmark's reference (issue 6).
 
-:usage: ``python bench/mujoco_reference.py [--duration S]`` (needs bench/requirements.txt)
+:usage: ``python -m bench.mujoco_reference [--duration S]`` (needs bench/requirements.txt)
 
 The MJCF is generated from the validated flat parameters (:func:`planar2dof_sim.params.load`)
 and mirrors planar2dof_sim/model:
@@ -53,20 +53,15 @@ inside C, ``mj_step`` time / 4 over a block of steps (no Python call per evaluat
 
 import argparse
 import math
-from pathlib import Path
 import statistics
-import sys
 import time
 
+from bench.bench_core import median_microseconds
+from harness.references import static_equilibrium
 import mujoco
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 from planar2dof_sim.model.rigid_link import cylinder_principal_moments
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from test_model import static_equilibrium  # noqa: E402  (the tests' static solution)
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_core import median_microseconds  # noqa: E402, I100  (the script beside this one)
 
 #: MuJoCo integration step [s]. On the default parameters RK4 is unstable at
 #: 200 µs (the joint 1 tilt damper, c_tilt / J ~ 10⁴ 1/s, is the stiffest term) and at

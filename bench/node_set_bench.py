@@ -15,10 +15,10 @@
 """
 The node set as separate processes, measured: step rate, real-time factor, jitter, CPU.
 
-:usage: ``source scripts/env.sh && python bench/node_set_bench.py [--duration S]``
+:usage: ``source scripts/env.sh && python -m bench.node_set_bench [--duration S]``
 
 Runs the installed plant, trajectory and two PIDs (and optionally the recorder) the way the
-tests do (test/node_set_runner.py), reads the plant's run-complete line (control steps per
+tests do (harness.node_set), reads the plant's run-complete line (control steps per
 wall-clock second, real-time factor) and, in realtime mode, its period statistics line, and
 samples every process's CPU time from /proc while the run lasts. The realtime references
 are a bare EventsExecutor timer at the control period in a process of its own (the jitter
@@ -36,13 +36,10 @@ import tempfile
 import threading
 import time
 
+from bench.recorder_throughput import cpu_seconds
+from harness.node_set import joint_states, max_error_deg, node_environment, run_node_set
 from planar2dof_sim import params
 from planar2dof_sim.plant_node import STEPS_PER_SECOND
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from node_set_runner import (joint_states, max_error_deg, node_environment,  # noqa: E402, I100
-                             run_node_set)
-from recorder_throughput import cpu_seconds  # noqa: E402  (bench/, the script's folder)
 
 DOMAIN_LOCKSTEP, DOMAIN_RECORDED, DOMAIN_REALTIME, DOMAIN_TIMER = 216, 217, 218, 219
 

@@ -15,7 +15,7 @@
 """
 Messages per second the installed recorder takes into its bag with no message lost.
 
-:usage: ``source scripts/env.sh && python bench/recorder_throughput.py [--seconds S]``
+:usage: ``source scripts/env.sh && python -m bench.recorder_throughput [--seconds S]``
 
 Each trial starts the ``recorder`` executable on a fresh bag, then a publisher process that
 sends the node set's mix of one control step, 10 messages of the plant's and PIDs' types and
@@ -59,8 +59,7 @@ import tempfile
 import threading
 import time
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from dds_pingpong import remove_orphaned_shm, stop_process  # noqa: E402  (beside this one)
+from bench.dds_pingpong import remove_orphaned_shm, stop_process
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDER = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim' / 'recorder'
@@ -227,7 +226,7 @@ class _Process:
     """A child process whose merged output a thread reads; always stopped and reaped."""
 
     def __init__(self, command, env):
-        self.process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL,
+        self.process = subprocess.Popen(command, env=env, cwd=ROOT, stdin=subprocess.DEVNULL,
                                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                         text=True)
         self.lines = []
@@ -331,8 +330,8 @@ def trial(rate, seconds=4.0, domain_id=DEFAULT_DOMAIN_ID, compression='zstd',
                              '-p', f'topics:={topics}', '-p', f'compression:={compression}'],
                             env)
         recorder.wait_for(lambda line: READY in line, START_TIMEOUT)
-        publisher = _Process([sys.executable, str(Path(__file__).resolve()), '--role',
-                              'publisher', '--rate', str(rate), '--seconds', str(seconds)]
+        publisher = _Process([sys.executable, '-m', __spec__.name, '--role', 'publisher',
+                              '--rate', str(rate), '--seconds', str(seconds)]
                              + (['--objects'] if objects else []), env)
         publisher.event('start', START_TIMEOUT + MATCH_TIMEOUT)
         cpu_start, wall_start = cpu_seconds(recorder.process.pid), time.monotonic()

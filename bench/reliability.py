@@ -15,7 +15,7 @@
 """
 Run the fault-injection tests and print README's Reliability table from what they measured.
 
-:usage: ``source scripts/env.sh && python bench/reliability.py [--quick]``
+:usage: ``source scripts/env.sh && python -m bench.reliability [--quick]``
 
 Each row is written by the test that injected the fault (the ``reliability`` fixture of
 test/conftest.py), so the table shows only what passed tests measured. ``--quick`` leaves

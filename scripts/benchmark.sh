@@ -3,7 +3,8 @@
 # SPDX-License-Identifier: Apache-2.0
 #
 # The performance benchmark (README, Performance): set-up, the benchmark-only dependencies
-# (MuJoCo, bench/requirements.txt), then bench/benchmark.py with loopback-only discovery.
+# (MuJoCo, bench/requirements.txt), then `python -m bench.benchmark` from the repository root
+# with loopback-only discovery.
 # Prints the figures and their references; a few minutes on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -14,4 +15,4 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 source scripts/env.sh
 python -c 'import mujoco' 2>/dev/null \
   || python -m pip install -q -r bench/requirements.txt 2>&1 | { grep -v 'is ignored: it is neither' || true; }
-python bench/benchmark.py "$@"
+python -m bench.benchmark "$@"

@@ -14,7 +14,7 @@
 
 """Fixtures shared by the test files: the node-set runs are made once per session."""
 
-from node_set_runner import run_node_set
+from harness.node_set import run_node_set
 import pytest
 
 
@@ -36,7 +36,7 @@ def reliability():
     Return a function that records one row of README's Reliability table.
 
     Rows go to the JSON-lines file named by PLANAR2DOF_RELIABILITY_LOG when it is set
-    (``python bench/reliability.py`` sets it and prints the table); otherwise nowhere.
+    (``python -m bench.reliability`` sets it and prints the table); otherwise nowhere.
     """
     import json
     import os

@@ -23,11 +23,11 @@ import os
 import time
 
 from ament_index_python.packages import get_package_share_directory
-from bag_checks import assert_same_fields
 from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 from geometry_msgs.msg import PointStamped
+from harness.bag_checks import assert_same_fields
 from mcap.reader import make_reader
 from mcap.writer import Writer
 from mcap_ros2._dynamic import generate_dynamic

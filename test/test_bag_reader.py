@@ -28,7 +28,7 @@ import time
 
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PointStamped
-from node_set_runner import RUN_DURATION, run_node_set, run_with_flood
+from harness.node_set import RUN_DURATION, run_node_set, run_with_flood
 import numpy as np
 from planar2dof_sim import closed_loop, interface, lockstep, metrics, params
 from planar2dof_sim import run_summary

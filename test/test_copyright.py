@@ -34,7 +34,8 @@ def source_files():
                                 check=True, capture_output=True, text=True).stdout.split()
         files = [ROOT / name for name in listed]
     except (OSError, subprocess.CalledProcessError):
-        files = list(ROOT.glob('planar2dof_sim/**/*.py')) + list(ROOT.glob('test/*.py'))
+        files = [path for folder in ('planar2dof_sim/**', 'harness', 'test', 'bench')
+                 for path in ROOT.glob(f'{folder}/*.py')]
     return [f for f in files if f.exists()]
 
 

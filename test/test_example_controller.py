@@ -18,9 +18,9 @@ The example of a user's controller (examples/computed_torque_controller.py) in p
 The control law is checked against the rigid arm's dynamics derived here from the kinetic
 energy of the two solid cylinders (inertias by quadrature over the cylinder, velocities by
 differentiating the centres' positions, Lagrange's equations by differentiating the energy),
-and against the closed-form Lagrangian two-link model of test_model. The node then runs
-in place of the PIDs with real processes (recorder, trajectory, plant), in lockstep and in
-paced realtime, and the bag's joint angles are compared with the same law in the offline
+and against the closed-form Lagrangian two-link model of harness.references. The node then
+runs in place of the PIDs with real processes (recorder, trajectory, plant), in lockstep and
+in paced realtime, and the bag's joint angles are compared with the same law in the offline
 loop (closed_loop.run with a controller).
 
 Domains 50–51 belong to this file.
@@ -31,17 +31,17 @@ from pathlib import Path
 import subprocess
 import sys
 
-from node_set_runner import joint_states, run_node_set
+# examples/ is on pytest's pythonpath (setup.cfg), as the example's own folder is on its path.
+from computed_torque import ComputedTorqueLaw, RigidTwoLinkArm
+from computed_torque_controller import GAINS
+from harness.node_set import joint_states, run_node_set
+from harness.references import lagrangian_two_link
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 import pytest
 from scipy.integrate import tplquad
-from test_model import lagrangian_two_link
 
 EXAMPLES = Path(__file__).resolve().parents[1] / 'examples'
-sys.path.insert(0, str(EXAMPLES))
-from computed_torque import ComputedTorqueLaw, RigidTwoLinkArm  # noqa: E402, I100
-from computed_torque_controller import GAINS  # noqa: E402, I100
 
 PAPER_RUN = 10.0  # [s] of sim time: the whole maneuver
 
@@ -153,7 +153,7 @@ def test_rigid_arm_under_the_law_has_the_commanded_acceleration():
     """
     Prove the law's torque gives the rigid arm q̈ = q̈_des + Kp e + Kd ė (closed-form model).
 
-    test_model's Lagrangian two-link arm is driven by the law's torque at random states:
+    harness.references' Lagrangian two-link arm is driven by the law's torque at random states:
     its acceleration is the commanded one, so the error dynamics are ë + Kd ė + Kp e = 0.
     """
     rng = np.random.default_rng(2)

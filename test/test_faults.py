@@ -26,9 +26,9 @@ import signal
 import subprocess
 import time
 
-from bag_checks import read_with_rosbags
-from node_set_runner import (joint_states, node_environment, run_node_set, run_with_flood,
-                             start, start_pid, stop, wait_for_line)
+from harness.bag_checks import read_with_rosbags
+from harness.node_set import (joint_states, node_environment, run_node_set, run_with_flood,
+                              start, start_pid, stop, wait_for_line)
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 import pytest

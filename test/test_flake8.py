@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""ament_flake8 over the package, its tests and setup.py."""
+"""ament_flake8 over the package, harness, tests, benchmarks, examples and setup.py."""
 
 from pathlib import Path
 
@@ -21,7 +21,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECKED = [str(ROOT / name)
-           for name in ('planar2dof_sim', 'test', 'bench', 'examples', 'setup.py')]
+           for name in ('planar2dof_sim', 'harness', 'test', 'bench', 'examples',
+                        'setup.py')]
 
 
 @pytest.mark.flake8

@@ -27,8 +27,8 @@ import signal
 import subprocess
 import time
 
-from bag_checks import read_with_rosbags
-from node_set_runner import node_environment
+from harness.bag_checks import read_with_rosbags
+from harness.node_set import node_environment
 from planar2dof_sim.node_main import LAUNCHER_PID_VARIABLE
 import pytest
 

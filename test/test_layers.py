@@ -18,7 +18,10 @@ The layering of ARCHITECTURE.md, read from the package's imports (ast, nothing i
 Every import of the package, at module level or inside a function, is an edge. A module
 may import its own layer or a lower one, never a higher one; the edges form no circle;
 the ROS-free modules import no ROS package; a node imports no other node; and a file over
-about 400 lines is one with a single job, named in :data:`SINGLE_JOB`.
+about 400 lines is one with a single job, named in :data:`SINGLE_JOB`. Beside the package,
+``harness/``, ``test/`` and ``bench/`` sit above it: the package imports none of them,
+``harness/`` neither of the other two, ``test/`` and ``bench/`` not each other, and no file
+of them edits ``sys.path`` (they import each other as packages).
 """
 
 import ast
@@ -26,8 +29,11 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parents[1] / 'planar2dof_sim'
-ARCHITECTURE = Path(__file__).resolve().parents[1] / 'ARCHITECTURE.md'
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / 'planar2dof_sim'
+ARCHITECTURE = ROOT / 'ARCHITECTURE.md'
+#: The folders beside the package (above it), each with the folders it must not import.
+OUTSIDE = {'harness': ('test', 'bench'), 'test': ('bench',), 'bench': ('test',)}
 
 #: Layers from the bottom: a module imports only from its own layer or below.
 LAYERS = (
@@ -168,3 +174,47 @@ def test_a_long_file_has_one_named_job():
         key = str(path.relative_to(PACKAGE))
         if lines > MAX_LINES:
             assert key in SINGLE_JOB, f'{key} has {lines} lines: split it or name its one job'
+
+
+def _names(folder):
+    """Return the top-level names that import a folder's modules: a package's, or each file's."""
+    if (ROOT / folder / '__init__.py').exists():
+        return {folder}
+    return {path.stem for path in (ROOT / folder).glob('*.py')}
+
+
+def _top_level_imports(path):
+    """Return the top-level names of a file's absolute imports."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Import):
+            names.update(alias.name.split('.')[0] for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            names.add(node.module.split('.')[0])
+    return names
+
+
+def test_the_package_imports_nothing_beside_it():
+    """Prove planar2dof_sim imports neither harness, nor bench, nor a test module."""
+    beside = set().union(*(_names(folder) for folder in OUTSIDE))
+    for name, (_, outside) in GRAPH.items():
+        assert not outside & beside, f'{name} imports {sorted(outside & beside)}'
+
+
+def test_the_folders_beside_the_package_import_only_what_they_may():
+    """Prove harness imports neither test nor bench, and test and bench not each other."""
+    for folder, forbidden in OUTSIDE.items():
+        names = set().union(*(_names(other) for other in forbidden))
+        for path in sorted((ROOT / folder).glob('*.py')):
+            wrong = _top_level_imports(path) & names
+            assert not wrong, f'{folder}/{path.name} imports {sorted(wrong)}'
+
+
+def test_no_file_beside_the_package_edits_sys_path():
+    """Prove harness, test and bench import one another as packages, never via sys.path."""
+    for folder in OUTSIDE:
+        for path in sorted((ROOT / folder).glob('*.py')):
+            for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+                if (isinstance(node, ast.Attribute) and node.attr == 'path'
+                        and isinstance(node.value, ast.Name) and node.value.id == 'sys'):
+                    raise AssertionError(f'{path.relative_to(ROOT)}:{node.lineno} uses sys.path')

@@ -23,7 +23,7 @@ import re
 import threading
 import time
 
-from node_set_runner import joint_states, published_and_recorded, run_node_set
+from harness.node_set import joint_states, published_and_recorded, run_node_set
 from planar2dof_sim.bag.writer import bag_message_counts
 
 LOAD_DURATION = 60.0  # [s] of sim time

@@ -17,7 +17,7 @@ Two arms on one domain: node sets in /arm1 and /arm2 at the same time, and /robo
 
 Real processes, loopback discovery, both sets in domain 80 (domains 80–89 belong to this
 file): /arm1 in lockstep, /arm2 realtime (``plant.wait_for_controllers`` as in every run of
-node_set_runner), each with its own recorder in its namespace (``-r __ns:=/armN`` for every
+harness.node_set), each with its own recorder in its namespace (``-r __ns:=/armN`` for every
 node). Each bag must hold its own namespace's topics only, as many messages as its own nodes
 published, joint angles equal to the offline closed loop, and a complete report; the plant's
 robot_description must be the URDF of the run's parameters.
@@ -28,7 +28,7 @@ import re
 import subprocess
 import xml.etree.ElementTree as ElementTree
 
-from node_set_runner import BIN, joint_states, RUN_DURATION, run_node_set
+from harness.node_set import BIN, joint_states, RUN_DURATION, run_node_set
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 from planar2dof_sim.bag import reader as bag_reader

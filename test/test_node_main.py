@@ -26,7 +26,7 @@ import subprocess
 import sys
 import time
 
-from node_set_runner import node_environment
+from harness.node_set import node_environment
 from planar2dof_sim.node_main import LAUNCHER_PID_VARIABLE
 
 DOMAIN_ID = 170

@@ -25,7 +25,7 @@ import math
 import os
 import signal
 
-from node_set_runner import node_environment, start, stop
+from harness.node_set import node_environment, start, stop
 from planar2dof_sim import interface, params
 from planar2dof_sim.pid import GAIN_FIELDS
 import pytest

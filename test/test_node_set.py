@@ -24,8 +24,8 @@ import re
 import signal
 import subprocess
 
-from bag_checks import read_with_rosbags
-from node_set_runner import BIN, joint_states, node_environment, RUN_DURATION, run_node_set
+from harness.bag_checks import read_with_rosbags
+from harness.node_set import BIN, joint_states, node_environment, RUN_DURATION, run_node_set
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 from planar2dof_sim.bag.writer import bag_message_counts

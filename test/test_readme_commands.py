@@ -57,7 +57,7 @@ SKIPPED = {
     './scripts/setup.sh': 'run by run_tests.sh before this test',
     # Long runs.
     './scripts/benchmark.sh': 'the benchmark: about 10 minutes, and installs MuJoCo',
-    'python bench/reliability.py': 'runs the fault-injection tests (several minutes), '
+    'python -m bench.reliability': 'runs the fault-injection tests (several minutes), '
                                    'which run_tests.sh runs anyway',
 }
 # Blocks whose setting is a system ROS 2: every command after `source /opt/ros/...` in the

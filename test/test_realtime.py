@@ -26,9 +26,9 @@ import subprocess
 import sys
 import time
 
-from node_set_runner import (joint_states, max_error_deg, node_environment,
-                             published_and_recorded, run_node_set, start, start_pid, stop,
-                             wait_for_line)
+from harness.node_set import (joint_states, max_error_deg, node_environment,
+                              published_and_recorded, run_node_set, start, start_pid, stop,
+                              wait_for_line)
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 import pytest

@@ -29,10 +29,10 @@ import threading
 import time
 
 from ament_index_python.packages import get_package_prefix
-from bag_checks import assert_same_fields
-from bag_checks import read_with_rosbags
 from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
+from harness.bag_checks import assert_same_fields
+from harness.bag_checks import read_with_rosbags
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from planar2dof_sim import interface

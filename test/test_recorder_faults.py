@@ -17,9 +17,10 @@ Fault tests of the recorder: SIGKILL, a full disk and a long stream, on real pro
 
 The installed recorder runs as a subprocess (test_recorder.RecorderProcess) with its own
 ROS_DOMAIN_ID (140…149 belong to this file), fed by an in-test publisher; what it leaves is
-rebuilt with the installed bag_repair and read back with rosbags (bag_checks). SIGINT and
-SIGTERM are covered by test_recorder.py. No process outlives a test. Smaller checks, in
-process: fsync_every and BagWriter.flush(), the new parameters, bag_repair's refusals.
+rebuilt with the installed bag_repair and read back with rosbags (harness.bag_checks).
+SIGINT and SIGTERM are covered by test_recorder.py. No process outlives a test. Smaller
+checks, in process: fsync_every and BagWriter.flush(), the new parameters, bag_repair's
+refusals.
 """
 
 import math
@@ -31,8 +32,8 @@ import signal
 import subprocess
 import time
 
-from bag_checks import assert_same_fields
-from bag_checks import read_with_rosbags
+from harness.bag_checks import assert_same_fields
+from harness.bag_checks import read_with_rosbags
 from mcap.reader import make_reader
 from planar2dof_sim import interface
 from planar2dof_sim.bag import repair as bag_repair

@@ -23,7 +23,7 @@ import contextlib
 import io
 import math
 
-from bag_checks import read_with_rosbags
+from harness.bag_checks import read_with_rosbags
 from PIL import Image
 from planar2dof_sim.bag.writer import BagWriter, QosDescription, read_bag
 from planar2dof_sim.report.cli import main

@@ -32,7 +32,7 @@ import subprocess
 from xml.etree import ElementTree
 
 from ament_index_python.packages import get_package_prefix
-from node_set_runner import BIN, run_node_set
+from harness.node_set import BIN, run_node_set
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]

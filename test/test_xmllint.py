@@ -120,16 +120,17 @@ def test_every_imported_package_is_a_dependency(manifest):
     Prove that package.xml names the rosdep key of every package the code imports.
 
     The nodes' imports (planar2dof_sim/) are exec_depends, so that `rosdep install` on a
-    system ROS gives the nodes what they need to start; the tests' imports are exec_ or
-    test_depends. setuptools, which setup.py imports, is a build_depend.
+    system ROS gives the nodes what they need to start; the tests' imports (test/ and the
+    harness/ they share with the benchmarks) are exec_ or test_depends. setuptools, which
+    setup.py imports, is a build_depend.
     """
     package, _ = manifest
     run = {d.name for d in package.exec_depends}
     test = run | {d.name for d in package.test_depends}
     missing = [f'{key} (imported by {path})' for key, path in
                required_keys(ROOT / 'planar2dof_sim').items() if key not in run]
-    missing += [f'{key} (imported by {path})' for key, path in
-                required_keys(ROOT / 'test').items() if key not in test]
+    missing += [f'{key} (imported by {path})' for folder in ('test', 'harness') for key, path
+                in required_keys(ROOT / folder).items() if key not in test]
     assert not missing, 'package.xml lacks: ' + ', '.join(missing)
     assert 'python3-setuptools' in {d.name for d in package.build_depends}
 

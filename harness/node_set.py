@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Run the node set as separate processes for the tests (a support module, not tests).
+Run the node set as separate processes, for the tests and the benchmarks.
 
 Each run starts the recorder, waits for its ready line, then trajectory, two PIDs and the
 plant from the installed executables, in lockstep, with loopback-only discovery and the

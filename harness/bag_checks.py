@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Checks on recorded bags shared by the test files (not a test module itself)."""
+"""Checks on recorded bags for the tests: the independent rosbags reader, field comparison."""
 
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore
