@@ -46,12 +46,12 @@ import json
 import os
 from pathlib import Path
 import shutil
-import signal
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
+
+from harness.subprocess_lines import LineProcess
 
 #: The repository root: the children run as ``python -m bench.dds_pingpong`` from there.
 ROOT = Path(__file__).resolve().parents[1]
@@ -272,65 +272,9 @@ def remove_orphaned_shm(before):
     return orphaned
 
 
-def stop_process(process, timeout=EXIT_TIMEOUT):
-    """
-    Stop a child with SIGINT, then SIGTERM, then SIGKILL, each given ``timeout`` [s].
-
-    :return: whether it took SIGKILL (its Fast DDS shared-memory files may be left behind)
-    """
-    killed = False
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-        if process.poll() is not None:
-            break
-        killed = sig == signal.SIGKILL
-        process.send_signal(signal.SIGCONT)  # a stopped process would not exit
-        process.send_signal(sig)
-        try:
-            process.wait(timeout)
-        except subprocess.TimeoutExpired:
-            continue
-    return killed
-
-
-class _Child:
-    """A benchmark process whose stdout is read line by line, and that is always reaped."""
-
-    def __init__(self, args, env):
-        self.process = subprocess.Popen(
-            [sys.executable, '-m', __spec__.name] + args, env=env, cwd=ROOT,
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-            text=True)
-        self.killed = False
-        self.collected = False
-        self.stderr = ''
-
-    def read_line(self, timeout):
-        """Return the next stdout line, or None at end of output or timeout."""
-        import selectors
-        with selectors.DefaultSelector() as selector:
-            selector.register(self.process.stdout, selectors.EVENT_READ)
-            if not selector.select(timeout):
-                return None
-        line = self.process.stdout.readline()
-        return line or None
-
-    def stop(self, timeout=EXIT_TIMEOUT):
-        """Stop with SIGINT, then SIGTERM, then SIGKILL; return the rest of its stdout."""
-        if self.collected:
-            return ''
-        self.killed = stop_process(self.process, timeout)
-        return self.finish(timeout)
-
-    def finish(self, timeout=EXIT_TIMEOUT):
-        """Wait for the exit (stop() after ``timeout``); return the rest of its stdout."""
-        if self.collected:
-            return ''
-        try:
-            out, self.stderr = self.process.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return self.stop()
-        self.collected = True
-        return out
+def _start(args, env):
+    """Start one side: this module in a process of its own, ``python -m`` from the root."""
+    return LineProcess([sys.executable, '-m', __spec__.name] + args, env, cwd=ROOT)
 
 
 def measure(executor='events', duration=5.0, domain_id=DEFAULT_DOMAIN_ID, warmup=1.0,
@@ -355,30 +299,28 @@ def measure(executor='events', duration=5.0, domain_id=DEFAULT_DOMAIN_ID, warmup
                ROS_LOG_DIR=log_dir, PYTHONUNBUFFERED='1')
     children = []
     try:
-        echo = _Child(['--role', 'echo', '--executor', executor], env)
+        echo = _start(['--role', 'echo', '--executor', executor], env)
         children.append(echo)
-        line = echo.read_line(START_TIMEOUT)
-        if line is None or READY not in line:
-            raise RuntimeError(f'echo did not start: {line!r} {echo.stop()!r} '
-                               f'{echo.stderr}')
-        ping = _Child(['--role', 'ping', '--executor', executor, '--duration', str(duration),
+        echo.wait_for(READY, START_TIMEOUT)
+        ping = _start(['--role', 'ping', '--executor', executor, '--duration', str(duration),
                        '--warmup', str(warmup), '--windows', str(windows)], env)
         children.append(ping)
-        out = ping.finish(START_TIMEOUT + MATCH_TIMEOUT * 2 + warmup + duration)
-        lines = [line for line in out.splitlines() if line.startswith('{')]
-        if ping.process.returncode != 0 or not lines:
-            raise RuntimeError(f'ping side failed ({ping.process.returncode}): {out}'
-                               f'{ping.stderr}')
+        status = ping.finish(START_TIMEOUT + MATCH_TIMEOUT * 2 + warmup + duration,
+                             EXIT_TIMEOUT)
+        lines = [line for line in ping.lines if line.startswith('{')]
+        if status != 0 or not lines:
+            raise RuntimeError(f'ping side failed ({status}):\n{ping.output}')
         report = json.loads(lines[-1])
         if 'error' in report:
             raise RuntimeError(f'ping side: {report["error"]}')
-        echo_lines = [line for line in echo.stop().splitlines() if line.startswith('{')]
+        echo.stop(EXIT_TIMEOUT)
+        echo_lines = [line for line in echo.lines if line.startswith('{')]
         if echo_lines:
             report['echo_cpu_s'] = json.loads(echo_lines[-1])['cpu_s']
         return report
     finally:
         for child in children:
-            child.stop()
+            child.stop(EXIT_TIMEOUT)  # only reaps and closes one that has exited
         shutil.rmtree(log_dir, ignore_errors=True)
         if any(child.killed for child in children):
             removed = remove_orphaned_shm(before)

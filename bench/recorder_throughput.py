@@ -36,8 +36,9 @@ returns the highest achieved aggregate rate of a trial without loss. CPU time of
 (all its threads: /proc/<pid>/stat, and its main Python thread alone:
 /proc/<pid>/task/<pid>/stat) is taken over the publishing. Prints figures, never asserts on
 time. Only loopback discovery (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) on the domain given
-(default 201). Processes are stopped as dds_pingpong.py stops them, and its clean-up of Fast
-DDS shared-memory files runs after a SIGKILL.
+(default 201). Processes are stopped as dds_pingpong's are (SIGINT, SIGTERM, SIGKILL:
+harness.subprocess_lines), and its clean-up of Fast DDS shared-memory files runs after a
+SIGKILL.
 
 It prints, per trial, the rate asked and reached, what was lost or late, and the CPU per
 message of the recorder (all threads and main thread) and of the publisher, with the load
@@ -50,16 +51,14 @@ import argparse
 import json
 import os
 from pathlib import Path
-import queue
 import shutil
 import statistics
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 
-from bench.dds_pingpong import remove_orphaned_shm, stop_process
+from bench.dds_pingpong import remove_orphaned_shm
+from harness.subprocess_lines import LineProcess
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDER = ROOT / 'install' / 'planar2dof_sim' / 'lib' / 'planar2dof_sim' / 'recorder'
@@ -138,6 +137,14 @@ def _step_messages():
 
 def _emit(**event):
     print(json.dumps(event), flush=True)
+
+
+def _event(publisher, name, timeout):
+    """Return the publisher's next JSON event line (see _emit), which must be ``name``."""
+    event = json.loads(publisher.wait_for('{"event"', timeout))
+    if event['event'] != name:
+        raise RuntimeError(f'expected {name!r}, got {event}')
+    return event
 
 
 def _run_publisher(rate, seconds, objects=False):
@@ -222,71 +229,6 @@ def _run_publisher(rate, seconds, objects=False):
         rclpy.try_shutdown()
 
 
-class _Process:
-    """A child process whose merged output a thread reads; always stopped and reaped."""
-
-    def __init__(self, command, env):
-        self.process = subprocess.Popen(command, env=env, cwd=ROOT, stdin=subprocess.DEVNULL,
-                                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                        text=True)
-        self.lines = []
-        self.killed = False
-        self._queue = queue.Queue()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self):
-        for line in self.process.stdout:
-            self.lines.append(line.rstrip('\n'))
-            self._queue.put(line.rstrip('\n'))
-        self._queue.put(None)
-
-    def wait_for(self, accept, timeout):
-        """Return the first new output line ``accept(line)`` is true of; raise on timeout."""
-        deadline = time.monotonic() + timeout
-        while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                raise RuntimeError(f'timed out after {timeout} s; output:\n{self.output}')
-            try:
-                line = self._queue.get(timeout=remaining)
-            except queue.Empty:
-                continue
-            if line is None:
-                raise RuntimeError(f'exited ({self.process.wait()}); output:\n{self.output}')
-            if accept(line):
-                return line
-
-    def event(self, name, timeout):
-        """Return the next JSON event line of the publisher named ``name``."""
-        line = self.wait_for(lambda text: text.startswith('{"event"'), timeout)
-        event = json.loads(line)
-        if event['event'] != name:
-            raise RuntimeError(f'expected {name!r}, got {event}')
-        return event
-
-    @property
-    def output(self):
-        """Return all output so far."""
-        return '\n'.join(self.lines)
-
-    def finish(self, timeout=EXIT_TIMEOUT):
-        """Wait ``timeout`` s for the exit, then stop it; return the exit status."""
-        try:
-            self.process.wait(timeout)
-        except subprocess.TimeoutExpired:
-            pass
-        return self.stop()
-
-    def stop(self, timeout=EXIT_TIMEOUT):
-        """SIGINT, then SIGTERM, then SIGKILL until it exits; return the exit status."""
-        self.killed = stop_process(self.process, timeout)
-        status = self.process.wait()
-        self._reader.join(timeout)
-        self.process.stdout.close()
-        return status
-
-
 def cpu_seconds(pid):
     """Return (all threads, main thread) CPU time [s] of a process, utime + stime."""
     def ticks(path):
@@ -326,22 +268,22 @@ def trial(rate, seconds=4.0, domain_id=DEFAULT_DOMAIN_ID, compression='zstd',
     recorder = publisher = None
     shm_before = set(os.listdir('/dev/shm')) if os.path.isdir('/dev/shm') else set()
     try:
-        recorder = _Process([str(RECORDER), '--ros-args', '-p', f'bag_path:={bag_path}',
-                             '-p', f'topics:={topics}', '-p', f'compression:={compression}'],
-                            env)
-        recorder.wait_for(lambda line: READY in line, START_TIMEOUT)
-        publisher = _Process([sys.executable, '-m', __spec__.name, '--role', 'publisher',
-                              '--rate', str(rate), '--seconds', str(seconds)]
-                             + (['--objects'] if objects else []), env)
-        publisher.event('start', START_TIMEOUT + MATCH_TIMEOUT)
+        recorder = LineProcess([str(RECORDER), '--ros-args', '-p', f'bag_path:={bag_path}',
+                                '-p', f'topics:={topics}', '-p', f'compression:={compression}'],
+                               env)
+        recorder.wait_for(READY, START_TIMEOUT)
+        publisher = LineProcess([sys.executable, '-m', __spec__.name, '--role', 'publisher',
+                                 '--rate', str(rate), '--seconds', str(seconds)]
+                                + (['--objects'] if objects else []), env, cwd=ROOT)
+        _event(publisher, 'start', START_TIMEOUT + MATCH_TIMEOUT)
         cpu_start, wall_start = cpu_seconds(recorder.process.pid), time.monotonic()
-        published = publisher.event('published', seconds * 3 + 30)
+        published = _event(publisher, 'published', seconds * 3 + 30)
         cpu_end, wall_end = cpu_seconds(recorder.process.pid), time.monotonic()
-        acked = publisher.event('acked', ACK_TIMEOUT + 10)['acked']
-        if publisher.finish() != 0:
+        acked = _event(publisher, 'acked', ACK_TIMEOUT + 10)['acked']
+        if publisher.finish(EXIT_TIMEOUT, EXIT_TIMEOUT) != 0:
             raise RuntimeError(f'publisher failed:\n{publisher.output}')
         time.sleep(0.2)  # let the recorder's spin take what was acknowledged last
-        status = recorder.stop()
+        status = recorder.stop(EXIT_TIMEOUT)
         if status != 0:
             raise RuntimeError(f'recorder exited {status}:\n{recorder.output}')
         recorded = bag_message_counts(bag_path)
@@ -364,7 +306,7 @@ def trial(rate, seconds=4.0, domain_id=DEFAULT_DOMAIN_ID, compression='zstd',
     finally:
         children = [child for child in (publisher, recorder) if child is not None]
         for child in children:
-            child.stop()  # a no-op but reaping and closing once it has exited
+            child.stop(EXIT_TIMEOUT)  # only reaps and closes one that has exited
         shutil.rmtree(folder, ignore_errors=True)
         if any(child.killed for child in children):
             removed = remove_orphaned_shm(shm_before)

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-What the tests and the benchmarks share: node-set runs, physics references, bag checks.
+What the tests and the benchmarks share: node-set runs, references, bag and process helpers.
 
 ``test/`` cannot be a package (its name is the standard library's ``test``), so what both
 ``test/`` and ``bench/`` import lives here, at the repository root: pytest finds it through
@@ -22,5 +22,6 @@ planar2dof_sim; planar2dof_sim never imports it, and it is not installed (setup.
 
 - :mod:`harness.node_set`: the node set as separate processes, and what its bag holds;
 - :mod:`harness.references`: physics references written independently of the model;
-- :mod:`harness.bag_checks`: a bag read back with rosbags, messages compared field by field.
+- :mod:`harness.bag_checks`: a bag read back with rosbags, messages compared field by field;
+- :mod:`harness.subprocess_lines`: a child process whose output lines a thread collects.
 """

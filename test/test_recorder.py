@@ -22,10 +22,8 @@ and mcap_ros2, two readers independent of planar2dof_sim.bag.writer. No process 
 
 import os
 from pathlib import Path
-import queue
 import signal
 import subprocess
-import threading
 import time
 
 from ament_index_python.packages import get_package_prefix
@@ -33,6 +31,7 @@ from builtin_interfaces.msg import Duration
 from builtin_interfaces.msg import Time
 from harness.bag_checks import assert_same_fields
 from harness.bag_checks import read_with_rosbags
+from harness.subprocess_lines import LineNotSeen, LineProcess
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from planar2dof_sim import interface
@@ -89,7 +88,7 @@ def _plan():
                            points=points)
 
 
-class RecorderProcess:
+class RecorderProcess(LineProcess):
     """The installed recorder executable as a subprocess, its output read by a thread."""
 
     def __init__(self, domain_id, log_dir, parameters):
@@ -111,48 +110,19 @@ class RecorderProcess:
         command = [str(RECORDER), '--ros-args']
         for parameter in parameters:
             command += ['-p', parameter]
-        self.lines = []
-        self._queue = queue.Queue()
-        self.process = subprocess.Popen(
-            command, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, text=True)
-        # A thread drains the pipe: a full pipe would block the recorder, and readline()
-        # alone cannot time out.
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-
-    def _read(self):
-        for line in self.process.stdout:
-            self.lines.append(line.rstrip('\n'))
-            self._queue.put(line)
-        self._queue.put(None)
-
-    @property
-    def output(self):
-        """Return everything the recorder wrote so far, stdout and stderr merged."""
-        return '\n'.join(self.lines)
+        super().__init__(command, env)
 
     def wait_for_line(self, text, timeout=READY_TIMEOUT_S):
         """Return the first output line containing `text`; fail on timeout or exit."""
-        deadline = time.monotonic() + timeout
-        while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                pytest.fail(f'no {text!r} within {timeout} s; output:\n{self.output}')
-            try:
-                line = self._queue.get(timeout=remaining)
-            except queue.Empty:
-                continue
-            if line is None:
-                pytest.fail(f'recorder exited ({self.process.wait()}) before {text!r}; '
-                            f'output:\n{self.output}')
-            if text in line:
-                return line.rstrip('\n')
+        try:
+            return self.wait_for(text, timeout)
+        except LineNotSeen as error:
+            pytest.fail(f'recorder: {error}')
 
     def wait(self, timeout):
         """Return the exit status; fail if the recorder is still running after `timeout` s."""
         try:
-            status = self.process.wait(timeout)
+            self.process.wait(timeout)
         except subprocess.TimeoutExpired:
             self.process.send_signal(signal.SIGABRT)
             try:
@@ -162,16 +132,13 @@ class RecorderProcess:
             self.kill()
             pytest.fail(f'recorder still running {timeout} s later; output (with stacks):\n'
                         f'{self.output}')
-        self._reader.join(timeout)
-        return status
+        return self.close(timeout)
 
     def kill(self):
         """Kill the recorder if it still runs, and reap it."""
         if self.process.poll() is None:
             self.process.kill()
-        self.process.wait()
-        self._reader.join(EXIT_TIMEOUT_S)
-        self.process.stdout.close()
+        self.close(EXIT_TIMEOUT_S)
 
 
 @pytest.fixture
