@@ -44,6 +44,8 @@
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-catkin-pkg-modules</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <!-- the rigid-body reference of the URDF arms' physics tests -->
+  <test_depend>python3-mujoco-pip</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
 

@@ -82,14 +82,15 @@ def wait_for_line(logs, name, text, process, timeout=30.0):
         time.sleep(0.05)
 
 
-def start_pid(j, common, env, logs, name=None):
-    """Start the PID of joint j (1-based) with the common arguments."""
+def start_pid(j, common, env, logs, name=None, joint_name=None):
+    """Start the PID of joint j (1-based) with the common arguments (joint jN by default)."""
     return start(name or f'pid{j}', ['pid', '--ros-args', '-r', f'__node:=pid_joint{j}', '-p',
-                                     f'joint_name:=joint{j}'] + common, env, logs)
+                                     f'joint_name:={joint_name or f"joint{j}"}'] + common,
+                 env, logs)
 
 
 def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True,
-                 controllers=None, namespace=None):
+                 controllers=None, namespace=None, joint_names=('joint1', 'joint2')):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
@@ -103,6 +104,8 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
         the two PIDs and returns them as {name: process} (a user's node); None: the PIDs
     :param namespace: namespace of every node, recorder included (``-r __ns:=/NS``, in
         ``common``); None: the root namespace
+    :param joint_names: the arm's joints (a URDF arm's): one PID each, and the recorder's
+        per-joint topics
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
@@ -114,15 +117,16 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     processes = {}
     if record:
         processes['recorder'] = start('recorder', ['recorder', '--ros-args'] + moved + [
-            '-p', f'bag_path:={bag}'], env, logs)
+            '-p', f'bag_path:={bag}', '-p', f'joint_names:=[{",".join(joint_names)}]'],
+            env, logs)
     try:
         if record:
             wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
         processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
                                         env, logs)
         if controllers is None:
-            for j in (1, 2):
-                processes[f'pid{j}'] = start_pid(j, common, env, logs)
+            for j, name in enumerate(joint_names, start=1):
+                processes[f'pid{j}'] = start_pid(j, common, env, logs, joint_name=name)
         else:
             processes.update(controllers(common, env, logs))
         controller_nodes = len(processes) - record - 1  # all but the recorder and the planner

@@ -31,3 +31,10 @@ python3-rosbags-pip:
   ubuntu:
     pip:
       packages: [rosbags]
+python3-mujoco-pip:
+  debian:
+    pip:
+      packages: [mujoco]
+  ubuntu:
+    pip:
+      packages: [mujoco]

@@ -36,6 +36,14 @@ colcon build --base-paths . > log/last_build.txt 2>&1 \
 # compiling it (about ten seconds). From / the installed package is imported, from the
 # root the source tree.
 warm='from planar2dof_sim.closed_loop import warm_up; warm_up()'
+# numba checks a cached function against its own file only: chain_derivative compiled
+# before joint.py changed would still run the old joint law. Any change to the compiled
+# sources drops every cache, source tree and install alike.
+compiled=$(cat planar2dof_sim/model/*.py planar2dof_sim/integrator.py | sha256sum | cut -d' ' -f1)
+if [ "$(cat log/numba_sources.sha256 2>/dev/null)" != "$compiled" ]; then
+  find planar2dof_sim install -name '*.nbi' -delete -o -name '*.nbc' -delete 2>/dev/null || true
+  echo "$compiled" > log/numba_sources.sha256
+fi
 ( set +u; source install/setup.bash; cd / && python3 -c "$warm" ) \
   || { echo "[setup] numba warm-up of install/ failed" >&2; exit 1; }
 python3 -c "$warm" || { echo "[setup] numba warm-up of the source tree failed" >&2; exit 1; }

@@ -442,19 +442,17 @@ def test_energy_conserved_without_dampers():
             assert joint.lower < column.min() and column.max() < joint.upper, joint.name
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'model/joint.py: the end stop acts about joint z with the flow ω_rel,z, but stores '
-    '½ k_s δ² of the twist angle, whose rate differs from ω_rel,z when the joint is tilted '
-    '(dE/dt = k_s δ (dθ/dt − ω_rel,z)): stored energy changes by ~4e-3 J once joint2 is in '
-    'its stop'))
 def test_energy_conserved_through_an_end_stop():
     """
     The end stops' springs are conservative too: 1 s of the undamped fall, joint2 in its stop.
 
     As :func:`test_energy_conserved_without_dampers`, 1 s: from t ≈ 0.54 s joint2 is past its
     upper limit (2.5 rad) by up to 0.1 rad, its end-stop spring (1e3 N·m/rad, undamped)
-    storing its energy with the others; the stored energy should stay within 1e-9 of the
-    peak kinetic energy.
+    storing its energy with the others, its torque along the twist angle's own direction on
+    a tilted joint. The stored energy stays within 1e-8 of the peak kinetic energy: ten
+    times the smooth fall's bound, for the steps across the stop's switch at the limit
+    (a kink in the force the adaptive step resolves only to its tolerance: 1e-9 relative at
+    rtol 1e-11). A stop acting about joint z alone drifts by 4e-3 J (2e-4 relative) here.
     """
     description, chain, states = undamped_fall(1.0)
     outputs = [chain.outputs(x, np.zeros(6)) for x in states]
@@ -462,7 +460,7 @@ def test_energy_conserved_through_an_end_stop():
     assert angles[:, 1].max() > description.joints[1].upper + 0.05
     stored = np.array([out.stored_energy for out in outputs])
     peak_kinetic = max(out.kinetic_energy for out in outputs)
-    assert np.max(np.abs(stored - stored[0])) < 1e-9 * peak_kinetic
+    assert np.max(np.abs(stored - stored[0])) < 1e-8 * peak_kinetic
 
 
 #: A turntable for the end-stop test: one revolute joint about the vertical, with limits;

@@ -23,11 +23,11 @@ paper's arm from the parameter schema and the solid-cylinder formula, the mesh's
 the box-inertia formula. The inputs are the numbers written in test/urdf/six_joint_arm.urdf.
 """
 
-import importlib.metadata
 import math
 from pathlib import Path
 import re
 
+from harness.published_arms import published_ur5
 import numpy as np
 from planar2dof_sim import params
 from planar2dof_sim.description.urdf_reader import read_urdf, read_urdf_file, UrdfError
@@ -329,22 +329,11 @@ def test_file_errors_name_the_path(tmp_path):
         read_urdf_file(path)
 
 
-def _published_ur5():
-    """Return the path of example-robot-data's ur5_robot.urdf, or None when not installed."""
-    try:
-        distribution = importlib.metadata.distribution('example-robot-data')
-    except importlib.metadata.PackageNotFoundError:
-        return None
-    files = [f for f in distribution.files or ()
-             if str(f).endswith('ur_description/urdf/ur5_robot.urdf')]
-    return Path(distribution.locate_file(files[0])) if files else None
-
-
-@pytest.mark.skipif(_published_ur5() is None,
+@pytest.mark.skipif(published_ur5() is None,
                     reason='example-robot-data (a published UR5 URDF) is not installed')
 def test_published_ur5_reads_as_six_bodies():
     """Prove the published UR5 URDF reads: six bodies, the UR joint names, tool0 the tip."""
-    arm = read_urdf_file(_published_ur5())
+    arm = read_urdf_file(published_ur5())
     assert arm.name == 'ur5' and arm.root == 'world'
     assert arm.joint_names == ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
                                'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint']

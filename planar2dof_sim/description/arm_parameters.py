@@ -38,8 +38,8 @@ import sys
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .. import params
 from .urdf_reader import read_urdf_file
+from .. import params
 
 #: Closed-loop bandwidth ω of the tuned PIDs [rad/s].
 BANDWIDTH = 40.0
@@ -70,8 +70,8 @@ def mass_matrix(description, angles):
     n = len(description.joints)
     matrix = np.zeros((n, n))
     axes, origins = np.zeros((n, 3)), np.zeros((n, 3))
-    for k, (joint, body, angle) in enumerate(zip(description.joints, description.bodies,
-                                                  angles)):
+    parts = zip(description.joints, description.bodies, angles)
+    for k, (joint, body, angle) in enumerate(parts):
         position = position + rotation @ joint.position
         rotation = rotation @ joint.rotation
         axes[k], origins[k] = rotation @ joint.axis, position

@@ -30,8 +30,9 @@ for joint 2). With Δ = x_child − x_parent the separation of the two attachmen
 - rotation about joint z is free: the actuator (an effort source, the PID torque) acts
   equal and opposite on the two bodies about the joint z axis.
 - end stops (optional, a URDF joint's position limits): past a limit the joint angle θ
-  meets a C element (stiffness k_s) and an R element (damping c_s) about joint z, in
-  parallel: τ_s = −k_s δ − c_s θ̇ with δ the angle past the limit, zero inside the limits.
+  meets a C element (stiffness k_s) and an R element (damping c_s) in parallel, effort
+  −k_s δ − c_s θ̇ on θ (δ the angle past the limit, zero inside the limits), applied along
+  θ's own direction (:func:`end_stop_torque`), about joint z when the joint is not tilted.
   Its energy ½ k_s δ² is counted with the springs and its power c_s θ̇² with the dampers.
 """
 
@@ -42,7 +43,7 @@ from numba import njit
 import numpy as np
 
 from . import quaternion
-from .elements import (add, cross, Damper, damper_dissipation, damper_effort, mat_t_vec,
+from .elements import (add, cross, Damper, damper_dissipation, damper_effort, dot, mat_t_vec,
                        mat_vec, neg, Spring, spring_effort, spring_energy, sub, vec3)
 
 #: Layout of a joint's packed parameter row (:meth:`FlexibleJoint.packed`): translational
@@ -129,6 +130,29 @@ def end_stop_penetration(parent, child, packed):
 
 
 @njit(cache=True, error_model='numpy')
+def end_stop_torque(parent, child, omega_rel_j, penetration, packed):
+    """
+    Return (torque on the child, joint frame [N·m], dissipated power [W]) of the end stop.
+
+    The stop's C element stores ½ k_s δ² of the twist angle θ, whose rate is not ω_rel,z
+    once the joint tilts: with q = (w, x, y, z) the child's rotation relative to the joint
+    frame and ω_c the relative angular velocity in the child's port frame, θ̇ = g·ω_c with
+    g = (zx − wy, wx + zy, w² + z²) / (w² + z²). The effort −(k_s δ + c_s θ̇) g (child
+    frame) therefore delivers exactly −(k_s δ + c_s θ̇) θ̇: the spring conserves energy and
+    the damper dissipates c_s θ̇², at any tilt.
+    """
+    q = quaternion.multiply_t(quaternion.conjugate_t(parent.quaternion), child.quaternion)
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    twist_norm = w * w + z * z
+    g_c = ((z * x - w * y) / twist_norm, (w * x + z * y) / twist_norm, 1.0)
+    relative = quaternion.rotation(q)  # child port frame to joint frame
+    twist_rate = dot(g_c, mat_t_vec(relative, omega_rel_j))
+    effort = -packed[STOP_STIFFNESS] * penetration - packed[STOP_DAMPING] * twist_rate
+    return (mat_vec(relative, (effort * g_c[0], effort * g_c[1], effort * g_c[2])),
+            packed[STOP_DAMPING] * twist_rate * twist_rate)
+
+
+@njit(cache=True, error_model='numpy')
 def joint_interaction(parent, child, motor_torque, packed):
     """
     Return the :data:`JointInteraction` of two ports under a motor torque.
@@ -153,12 +177,13 @@ def joint_interaction(parent, child, motor_torque, packed):
                    damper_effort(tilt_damping, omega_rel_j))
     dissipated = (damper_dissipation(damping, d_rate_j)
                   + damper_dissipation(tilt_damping, omega_rel_j))
-    stop_torque = 0.0
     penetration = end_stop_penetration(parent, child, packed)
     if penetration != 0.0:
-        stop_torque = -packed[STOP_STIFFNESS] * penetration - packed[STOP_DAMPING] * omega_rel_j[2]
-        dissipated += packed[STOP_DAMPING] * omega_rel_j[2] * omega_rel_j[2]
-    torque_j = (torque_j[0], torque_j[1], torque_j[2] + motor_torque + stop_torque)
+        stop_j, stop_dissipated = end_stop_torque(parent, child, omega_rel_j, penetration,
+                                                  packed)
+        torque_j = add(torque_j, stop_j)
+        dissipated += stop_dissipated
+    torque_j = (torque_j[0], torque_j[1], torque_j[2] + motor_torque)
 
     force_w = mat_vec(frame, force_j)
     torque_w = mat_vec(frame, torque_j)
