@@ -23,7 +23,7 @@ A URDF arm through the whole package: offline, in lockstep and from launch.sh.
   torques equal the gravity torques an independent rigid-body library (MuJoCo) computes.
 - ``./launch.sh --urdf`` runs the six-joint test arm with six PIDs named by the URDF.
 
-Processes use ROS_DOMAIN_IDs 240–249 (this file's), loopback discovery only.
+Processes use ROS_DOMAIN_IDs 220–229 (this file's), loopback discovery only.
 """
 
 import math
@@ -81,7 +81,7 @@ def test_the_papers_urdf_gives_simulates_joint_angles_in_lockstep(tmp_path):
     """Prove a lockstep node set on the paper's URDF equals simulate's loop (≤ 1e-12 rad)."""
     values = params.load(overrides={'run_duration': RUN_DURATION})
     files = paper_as_urdf(tmp_path, values)
-    bag, codes, logs = run_node_set(tmp_path, 240, [
+    bag, codes, logs = run_node_set(tmp_path, 220, [
         '-p', f'robot_description_file:={files["robot_description_file"]}',
         '-p', f'compliance_file:={files["compliance_file"]}'])
     assert all(code == 0 for code in codes.values()), codes
@@ -111,9 +111,11 @@ def test_the_ur5_holds_its_home_pose_in_lockstep(tmp_path):
     Prove the UR5 holds its home pose 5 s under gravity with one PID per URDF joint.
 
     The run's parameters are arm_parameters' (home pose held, gains from the arm's
-    inertias); every joint stays within 1° of home, within 0.01° over the last second, the
-    states stay finite, and the torques the PIDs settle on equal MuJoCo's gravity torques
-    for the rigid arm (the compliant joints' sag is far below what would change them).
+    inertias). The arm starts at rest without a holding torque, so it first sags under its
+    weight until the integral terms take the load: every joint stays within 5° of home,
+    within 0.01° over the last second, the states stay finite, and the torques the PIDs
+    settle on equal MuJoCo's gravity torques for the rigid arm (the compliant joints' sag
+    is far below what would change them).
     """
     urdf = published_ur5()
     description = read_urdf_file(urdf)
@@ -122,7 +124,7 @@ def test_the_ur5_holds_its_home_pose_in_lockstep(tmp_path):
     parameter_file = tmp_path / 'ur5.yaml'
     parameter_file.write_text(params.ros_parameter_file(values), encoding='utf-8')
     bag, codes, logs = run_node_set(
-        tmp_path, 241, ['--params-file', str(parameter_file), '-p', f'run_duration:={UR5_HOLD}'],
+        tmp_path, 221, ['--params-file', str(parameter_file), '-p', f'run_duration:={UR5_HOLD}'],
         joint_names=description.joint_names)
     assert all(code == 0 for code in codes.values()), (
         codes, (logs / 'plant.log').read_text()[-2000:])
@@ -131,7 +133,7 @@ def test_the_ur5_holds_its_home_pose_in_lockstep(tmp_path):
     q = np.array([states[k][0] for k in sorted(states)])
     effort = np.array([states[k][2] for k in sorted(states)])
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(effort))
-    assert np.degrees(np.max(np.abs(q))) < 1.0
+    assert np.degrees(np.max(np.abs(q))) < 5.0
     last_second = round(1.0 / values['control_period'])
     assert np.degrees(np.max(np.abs(q[-last_second:]))) < 0.01
     np.testing.assert_allclose(effort[-1], mujoco_gravity_torques(urdf, description.joint_names),
@@ -140,7 +142,7 @@ def test_the_ur5_holds_its_home_pose_in_lockstep(tmp_path):
 
 def test_launch_runs_a_urdf_arm_with_a_pid_per_joint(tmp_path):
     """Prove ./launch.sh --urdf runs the six-joint arm: six PIDs by URDF name, one bag."""
-    env = dict(node_environment(242), ROS_LOG_DIR=str(tmp_path / 'ros_log'))
+    env = dict(node_environment(222), ROS_LOG_DIR=str(tmp_path / 'ros_log'))
     bag_name = f'test_urdf_{os.getpid()}'
     result = subprocess.run(
         [str(ROOT / 'launch.sh'), '--urdf', str(SIX_JOINT_ARM), '--duration', '0.5', '--bag',
