@@ -12,12 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The live markers against forward kinematics of the joint angles (no DDS)."""
+"""
+The live markers against forward kinematics of the joint angles (no DDS).
+
+The paper's arm against planar forward kinematics; a URDF arm (the six-joint test arm)
+against the URDF's own kinematics, composed in the test from its joint origins.
+"""
 
 import math
+from pathlib import Path
 
 import numpy as np
 from planar2dof_sim import assembly, params
+from planar2dof_sim.description.compliance import read_compliance
+from planar2dof_sim.description.compliant_chain import compliant_chain
+from planar2dof_sim.description.urdf_reader import read_urdf_file
 from planar2dof_sim.kinematics import planar_forward_kinematics
 from planar2dof_sim.markers import ArmMarkers
 import pytest
@@ -38,6 +47,15 @@ def marker_axis(marker):
     return Rotation.from_quat([o.x, o.y, o.z, o.w]).apply([0.0, 0.0, 1.0])
 
 
+SIX_JOINT_ARM = Path(__file__).resolve().parent / 'urdf' / 'six_joint_arm.urdf'
+
+
+def markers_of(chain, values, **kwargs):
+    """Return the ArmMarkers of the paper's arm, its visuals read from its URDF."""
+    _text, description = assembly.robot_description(values)
+    return ArmMarkers(chain, [body.visuals for body in description.bodies], **kwargs)
+
+
 def arm_state(q, settle):
     """Return (chain, outputs) at joint angles q, after ``settle`` s of free sag."""
     values = params.load()
@@ -55,7 +73,7 @@ def test_markers_at_rest_match_forward_kinematics(q):
     chain, out, values = arm_state(q, settle=0.0)
     l1, l2 = values['link.length']
     cm1, cm2, elbow, tip = planar_points(*out.joint_angles, l1, l2)
-    markers = {(m.ns, m.id): m for m in ArmMarkers(chain).build(out, None).markers}
+    markers = {(m.ns, m.id): m for m in markers_of(chain, values).build(out, None).markers}
     for i, (centre, heading) in enumerate([(cm1, q[0]), (cm2, q[0] + q[1])]):
         marker = markers[('links', i)]
         p = marker.pose.position
@@ -77,7 +95,7 @@ def test_markers_of_a_sagging_arm_follow_the_measured_angles():
     chain, out, values = arm_state((math.pi / 6, math.pi / 6), settle=0.3)
     l1, l2 = values['link.length']
     cm1, cm2, elbow, _tip = planar_points(*out.joint_angles, l1, l2)
-    markers = {(m.ns, m.id): m for m in ArmMarkers(chain).build(out, None).markers}
+    markers = {(m.ns, m.id): m for m in markers_of(chain, values).build(out, None).markers}
     for key, expected in [(('links', 0), cm1), (('links', 1), cm2), (('joints', 1), elbow)]:
         p = markers[key].pose.position
         assert np.linalg.norm(np.array([p.x, p.y]) - expected[:2]) < 1e-3, key
@@ -87,8 +105,8 @@ def test_markers_of_a_sagging_arm_follow_the_measured_angles():
 
 def test_trail_keeps_the_latest_points():
     """Prove the trail is bounded and keeps the newest end-effector positions."""
-    chain, out, _values = arm_state((0.3, 0.4), settle=0.0)
-    markers = ArmMarkers(chain, trail_length=3)
+    chain, out, values = arm_state((0.3, 0.4), settle=0.0)
+    markers = markers_of(chain, values, trail_length=3)
     for _ in range(5):
         array = markers.build(out, None)
     assert len(array.markers[-1].points) == 3
@@ -96,10 +114,40 @@ def test_trail_keeps_the_latest_points():
 
 def test_noted_instants_join_the_trail_of_the_next_array():
     """Prove note() (the plant's marker steps nobody watches) keeps the trail whole."""
-    chain, out, _values = arm_state((0.3, 0.4), settle=0.0)
-    watched, unwatched = ArmMarkers(chain), ArmMarkers(chain)
+    chain, out, values = arm_state((0.3, 0.4), settle=0.0)
+    watched, unwatched = markers_of(chain, values), markers_of(chain, values)
     for _ in range(4):
         watched.build(out, None)
         unwatched.note(out)
     assert unwatched.build(out, None) == watched.build(out, None)
     assert len(watched.trail) == len(unwatched.trail) == 5
+
+
+def test_a_urdf_arms_markers_are_its_visuals_where_the_urdf_puts_them():
+    """
+    Prove each visual of the six-joint arm is drawn at its URDF pose, at rest at q = 0.
+
+    The link frames come from composing the URDF's joint origins in the test (at q = 0 a
+    child link frame is its joint's frame); each marker must sit at link frame · visual
+    origin, with the visual's axes, its size from the URDF shape.
+    """
+    description = read_urdf_file(SIX_JOINT_ARM)
+    chain = compliant_chain(description, read_compliance('', description.joint_names), 0.0)
+    out = chain.outputs(chain.initial_state(np.zeros(chain.n_links)), np.zeros(chain.n_links))
+    built = [m for m in ArmMarkers(chain, [b.visuals for b in description.bodies]).build(
+        out, None).markers if m.ns == 'links']
+    expected = []
+    rotation, position = np.eye(3), np.zeros(3)
+    for joint, body in zip(description.joints, description.bodies):
+        position, rotation = position + rotation @ joint.position, rotation @ joint.rotation
+        expected += [(position + rotation @ v.position, rotation @ v.rotation, v)
+                     for v in body.visuals]
+    assert len(built) == len(expected)
+    for marker, (where, axes, visual) in zip(built, expected):
+        p, o = marker.pose.position, marker.pose.orientation
+        np.testing.assert_allclose([p.x, p.y, p.z], where, atol=1e-12)
+        np.testing.assert_allclose(Rotation.from_quat([o.x, o.y, o.z, o.w]).as_matrix(), axes,
+                                   atol=1e-12)
+        size = {'cylinder': (2 * visual.size[0], 2 * visual.size[0], visual.size[1]),
+                'box': tuple(visual.size), 'sphere': (2 * visual.size[0],) * 3}[visual.shape]
+        np.testing.assert_allclose([marker.scale.x, marker.scale.y, marker.scale.z], size)
