@@ -120,7 +120,8 @@ def read_compliance(text, joint_names, source='compliance'):
     try:
         tree = safe_load(text) or {}
     except yaml.YAMLError as error:
-        raise ParameterError(f'{source}: not valid YAML: {error}') from None
+        raise ParameterError(f'{source}: not valid YAML: {" ".join(str(error).split())}'
+                             ) from None
     if not isinstance(tree, dict) or set(tree) - {'default', 'joints'}:
         raise ParameterError(f'{source}: a compliance file holds the sections default and '
                              f'joints only; got {tree!r:.200}')
