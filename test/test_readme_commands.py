@@ -71,7 +71,7 @@ SHORTENED = {
 }
 # Commands that run until a signal (by a text they contain).
 UNTIL_SIGNAL = ('plant.exit_when_done:=false',)
-REPOSITORY_PATH = re.compile(r'(?<![\w/.$-])(?:\./)?(scripts|install|bench|bags|config)/')
+REPOSITORY_PATH = re.compile(r'(?<![\w/.$-])(?:\./)?(scripts|install|bench|bags|config|test)/')
 
 
 def bash_blocks():
