@@ -17,8 +17,9 @@
 
 :usage: ``run_summary BAG_DIR [--params FILE]``
 
-Prints, after the summary, the messages the bag reader skipped, per topic and reason
-(:mod:`planar2dof_sim.bag.reader`).
+A URDF arm's summary is led by its name and joints, and its tracking errors are named by
+the URDF's joints. Prints, after the summary, the messages the bag reader skipped, per
+topic and reason (:mod:`planar2dof_sim.bag.reader`).
 """
 
 import argparse
@@ -29,7 +30,7 @@ from mcap.exceptions import McapError
 import numpy as np
 
 from . import interface, params
-from .bag.reader import read_run, skipped_lines
+from .bag.reader import joint_count, read_run, skipped_lines
 from .metrics import table3_lines, tracking_errors
 
 
@@ -57,14 +58,19 @@ def run_arrays(bag):
             'wall': bag.wall}
 
 
-def summary_lines(run, start, final):
-    """Return Table 3 and the error lines of a loaded run."""
+def summary_lines(run, start, final, joints=None):
+    """
+    Return Table 3 and the error lines of a loaded run.
+
+    :param joints: the joints' names, one error line each (default joint1 … jointN)
+    """
     lines = table3_lines('Table 3 (this run, from the bag): initial, set and achieved angles',
                          start, final, run['q'][-1])
+    joints = list(joints or interface.joint_names(len(run['q'][-1])))
     if len(run['t_matched']):
         peak, rms = tracking_errors(run['q_des'], run['q_matched'])
         for j in range(len(peak)):
-            lines.append(f'tracking error joint{j + 1}: max {math.degrees(peak[j]):.4f}°, '
+            lines.append(f'tracking error {joints[j]}: max {math.degrees(peak[j]):.4f}°, '
                          f'RMS {math.degrees(rms[j]):.4f}°')
     simulated = run['t'][-1] - run['t'][0]
     wall = run['wall'][1] - run['wall'][0]
@@ -84,15 +90,18 @@ def main(argv=None):
     try:
         bag = read_run(args.bag)
         values = params.load(args.params) if args.params else bag.values
-        if len(values['link.mass']) != len(bag.joints):
+        if joint_count(values) != len(bag.joints):
             raise ValueError(f"the bag's joints are {', '.join(bag.joints)}, but the "
-                             f'parameters have {len(values["link.mass"])} links: pass the '
+                             f'parameters are for {joint_count(values)} joints: pass the '
                              "run's parameter file with --params")
         run = run_arrays(bag)
     except (OSError, LookupError, KeyError, ValueError, McapError) as error:
         print(f'run_summary: {error}', file=sys.stderr)
         return 1
-    print('\n'.join(summary_lines(run, values['trajectory.start'], values['trajectory.final'])))
+    if bag.arm is not None and values['robot_description_file']:
+        print(f'arm {bag.arm.name}: {len(bag.joints)} joints ({", ".join(bag.joints)})')
+    print('\n'.join(summary_lines(run, values['trajectory.start'], values['trajectory.final'],
+                                  bag.joints)))
     for line in skipped_lines(bag):
         print(f'skipped {line}')
     return 0

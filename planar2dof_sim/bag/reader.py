@@ -19,9 +19,13 @@ The one reader of the node set's bags: ``run_summary``, ``report`` and the tests
 whatever was published on those topics, also by other publishers (``ros2 topic pub``), so
 every message is checked against the shape the node set gives it: the joints of the run,
 as many values as they need, all finite. A message of another shape is skipped and counted
-per topic and reason, never a crash. The joints come from the bag itself: the run's
-parameters (/run_parameters, latched) or, in a bag without them, the joint names most
-/joint_states messages carry.
+per topic and reason, never a crash. The joints come from the bag itself: the URDF the
+plant published (/robot_description, latched), else the run's parameters (/run_parameters,
+latched: ``robot_description_file``'s joints, or joint1 … jointN of the paper's arm) or, in a
+bag without them, the joint names most /joint_states messages carry. The arm
+(:attr:`RunBag.arm`) is read from that URDF too, so a report needs no file of the machine
+that ran: a bag without /robot_description (an older recording) falls back to the
+parameters.
 
 A bag stores fully qualified names, and a node set started in a namespace (``-r
 __ns:=/arm1``) publishes under it: its run is found by the namespace of the bag's
@@ -46,7 +50,8 @@ import numpy as np
 from rclpy.serialization import deserialize_message
 
 from .writer import read_bag
-from .. import interface, lockstep, params
+from .. import assembly, interface, lockstep, params
+from ..description.urdf_reader import read_urdf, UrdfError
 
 #: Reasons a message is skipped, as report.md and run_summary print them.
 OTHER_TYPE = 'other message type than the topic has in the node set'
@@ -58,9 +63,10 @@ REPEATED_STAMP = 'repeated stamp, same values (a re-sent step; first kept)'
 REPEATED_OTHER = 'repeated stamp, other values (first kept)'
 REPEATED_PARAMETERS = 'repeated (the first is used)'
 
-_REACTION_TOPIC = re.compile(r'^(joint\d+)/reaction$')
+#: A joint's reaction topic, ``<joint name>/reaction`` (joint1/reaction, a URDF joint's).
+_REACTION_TOPIC = re.compile(r'^([^/]+)/reaction$')
 #: A fully qualified name: its namespace ('' for the root) and its relative name in it.
-_QUALIFIED = re.compile(r'^(?P<namespace>(?:/[^/]+)*?)/(?P<name>joint\d+/reaction|[^/]+)$')
+_QUALIFIED = re.compile(r'^(?P<namespace>(?:/[^/]+)*?)/(?P<name>[^/]+/reaction|[^/]+)$')
 
 
 @dataclass(frozen=True)
@@ -163,8 +169,10 @@ SPECS = {
                                  lambda n: (len(interface.ENERGY_FIELDS),)),
 }
 
-# Read for the run's parameters and joints, not checked for a shape.
+# Read for the run's parameters, its arm and joints, not checked for a shape.
 _PARAMETERS = _Spec(interface.RUN_PARAMETERS, None, None)
+_DESCRIPTION = _Spec(interface.ROBOT_DESCRIPTION, None, None)
+_LATCHED = {spec.topic.name: spec for spec in (_PARAMETERS, _DESCRIPTION)}
 
 
 def _spec(topic):
@@ -193,6 +201,10 @@ class RunBag:
     :ivar seen: every topic of the run's namespace with messages in the bag
     :ivar wall: first and last receive time of the /joint_states kept [s], or None
     :ivar namespace: the run's namespace, '/' or e.g. '/arm1'
+    :ivar arm: the run's :class:`~planar2dof_sim.description.arm.ArmDescription` (its
+        ``name``, ``joint_names``, ``bodies``, ``tip``), or None when neither the bag's
+        /robot_description nor the parameters give one with the run's joints
+    :ivar arm_source: where ``arm`` comes from, or why there is none (one line)
     """
 
     path: str
@@ -205,6 +217,8 @@ class RunBag:
     seen: set
     wall: object
     namespace: str = '/'
+    arm: object = None
+    arm_source: str = None
 
     def topic(self, name):
         """Return the name in the bag of a relative topic name, e.g. /arm1/joint_states."""
@@ -300,11 +314,58 @@ def _collapse(kept, key, topic, tally):
     return [first[k] for k in sorted(first)], rest
 
 
-def _joints(values, own, samples):
-    """Return the run's joint names: its parameters', else the most common on /joint_states."""
-    if own or not samples:
-        return tuple(interface.joint_names(len(values['link.mass'])))
-    return Counter(names for _, _, names, _, _ in samples).most_common(1)[0][0]
+def joint_count(values):
+    """Return the number of joints the per-joint parameters are given for."""
+    return len(values['trajectory.start'])
+
+
+def _bag_arm(text):
+    """Return (ArmDescription or None, note or None) of the bag's /robot_description text."""
+    if text is None:
+        return None, None
+    try:
+        return read_urdf(text, source=interface.ROBOT_DESCRIPTION.name), None
+    except UrdfError as error:
+        return None, f'/{interface.ROBOT_DESCRIPTION.name} is not read ({error})'
+
+
+def _parameter_arm(values):
+    """Return (ArmDescription or None, source or why not) of the run's parameters."""
+    path = values['robot_description_file']
+    try:
+        arm = assembly.robot_description(values)[1]
+    except params.ParameterError as error:
+        return None, f'no /{interface.ROBOT_DESCRIPTION.name} in the bag, and {error}'
+    if path:
+        return arm, (f'robot_description_file {path} (the bag has no '
+                     f'/{interface.ROBOT_DESCRIPTION.name})')
+    return arm, "the paper's arm, from the link.* and joint.* parameters"
+
+
+def _arm_and_joints(values, own, samples, text):
+    """
+    Return (arm or None, where it comes from or why there is none, the run's joint names).
+
+    The joints are the bag's /robot_description's; else the run's parameters' (of
+    robot_description_file, or joint1 … jointN); else, without the run's parameters or
+    with a URDF that cannot be read here, the most common on /joint_states.
+    """
+    arm, note = _bag_arm(text)
+    if arm is not None:
+        return arm, f"the bag's /{interface.ROBOT_DESCRIPTION.name} (URDF)", tuple(
+            arm.joint_names)
+    arm, source = _parameter_arm(values)
+    source = f'{note}; {source}' if note else source
+    if arm is not None and (own or not samples):
+        joints = tuple(arm.joint_names)
+    elif samples:
+        joints = Counter(names for _, _, names, _, _ in samples).most_common(1)[0][0]
+    else:
+        joints = tuple(interface.joint_names(joint_count(values)))
+    if arm is not None and tuple(arm.joint_names) != joints:
+        arm, source = None, (f"the parameters' arm has the joints {', '.join(arm.joint_names)}"
+                             f", the bag's {', '.join(joints)}")
+    return arm, source, joints
 
 
 def _split(topic):
@@ -354,8 +415,7 @@ def read_run(path, namespace=None):
         if topic not in specs:
             seen.add(topic)
             relative = _split(topic)[1]
-            specs[topic] = (_PARAMETERS if relative == interface.RUN_PARAMETERS.name
-                            else _spec(relative))
+            specs[topic] = _LATCHED.get(relative) or _spec(relative)
         spec = specs[topic]
         if spec is None:
             continue
@@ -367,7 +427,7 @@ def read_run(path, namespace=None):
         except RuntimeError:  # rclpy's RMWError: the bytes are not a message of this type
             tally.add(topic, UNDECODABLE)
             continue
-        if spec is _PARAMETERS:
+        if spec.topic.name in _LATCHED:
             if topic not in parameters:
                 parameters[topic] = msg.data
             else:
@@ -385,8 +445,10 @@ def read_run(path, namespace=None):
                     for (topic, reason), count in tally.counts.items() if topic in in_run}
     values, note, own = run_parameters(
         parameters.get(interface.resolve(interface.RUN_PARAMETERS.name, namespace)))
-    joints = _joints(values, own, samples.get(interface.JOINT_STATES.name))
-    if not own and len(joints) != len(values['link.mass']):
+    arm, arm_source, joints = _arm_and_joints(
+        values, own, samples.get(interface.JOINT_STATES.name),
+        parameters.get(interface.resolve(interface.ROBOT_DESCRIPTION.name, namespace)))
+    if not own and len(joints) != joint_count(values):
         note += f"; the bag's /joint_states name {len(joints)} joints"
     streams, unusable, wall = _streams(samples, joints, tally)
     for topic in samples:
@@ -394,7 +456,7 @@ def read_run(path, namespace=None):
                 interface.EFFORT_COMMANDS.name):
             unusable[topic] = 'has no message of the shape the node set gives it'
     return RunBag(os.path.abspath(path), values, note, joints, streams, unusable,
-                  tally.counts, set(in_run.values()), wall, namespace)
+                  tally.counts, set(in_run.values()), wall, namespace, arm, arm_source)
 
 
 def _streams(samples, joints, tally):

@@ -18,8 +18,11 @@
 Reads a bag of the node set (rosbag2 layout, MCAP storage) once, through
 :mod:`planar2dof_sim.bag.reader`, and writes the PNGs (800 × 500 px), ``arm.gif`` and
 ``report.md`` into one folder. A topic the bag lacks skips the figures that need it, with one
-line on stderr; messages the reader skipped (another shape than the node set's, repeated
-stamps) are listed in report.md and on stderr, and the rest makes the figures and tables.
+line on stderr; so does a drawing of the arm a URDF arm's bag cannot give (``report:
+skipped NAME: REASON``: no /robot_description and its robot_description_file not readable
+here). Messages the reader skipped (another shape than the node set's, repeated stamps)
+are listed in report.md and on stderr, and the rest makes the figures and tables. Any
+serial arm is reported: the paper's two-link arm, or a URDF's with its joints' names.
 
 :usage: ``report [BAG_DIR] [--out DIR]`` (BAG_DIR: ``bags/latest``; DIR: BAG_DIR itself)
 """
@@ -57,14 +60,15 @@ def main(argv=None):
     os.makedirs(folder, exist_ok=True)
     if data.bag.parameter_note:
         print(f'report: {data.bag.parameter_note}', file=sys.stderr)
-    written, skipped = write_outputs(data, folder)
-    for line in skipped_lines(skipped, data):
+    written, skipped, unfit = write_outputs(data, folder)
+    for line in skipped_lines(skipped, data, unfit):
         print(f'report: {line}', file=sys.stderr)
     for line in skipped_message_lines(data.bag):
         print(f'report: skipped {line}', file=sys.stderr)
     path = os.path.join(folder, 'report.md')
     with open(path, 'w', encoding='utf-8') as stream:
-        stream.write(report_markdown(data, written, skipped, time.monotonic() - started))
+        stream.write(report_markdown(data, written, skipped, time.monotonic() - started,
+                                     unfit))
     print(path)
     return 0
 

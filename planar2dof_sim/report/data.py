@@ -18,6 +18,12 @@ What a report is made of: a bag read once (:func:`load_data`) and what the figur
 :class:`RunData` holds the reader's :class:`~planar2dof_sim.bag.reader.RunBag` and the run's
 per-step arrays; the arm's points, the snapshot instants, the setpoint knots and the energy
 terms are computed here, once for the figures and report.md alike.
+
+The arm is the paper's planar one (``link.*`` and ``joint.*``, drawn in the x–y plane as
+before) or a URDF's (:attr:`RunData.paper_arm` false): its links are then drawn from joint
+to joint, projected on the planes of :data:`URDF_VIEWS`, from the recorded link poses and
+the bag's own /robot_description (the link frames' centres of mass and the tip), and its
+desired pose is the URDF's rigid forward kinematics at the setpoint (:func:`rigid_frames`).
 """
 
 from dataclasses import dataclass
@@ -27,7 +33,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import assembly, interface
-from ..bag.reader import read_run, RunBag
+from ..bag.reader import joint_count, read_run, RunBag
 from ..kinematics import chain_points
 from ..run_summary import run_arrays
 
@@ -47,6 +53,31 @@ class RunData:
     bag: RunBag
     run: object
 
+    @property
+    def joints(self):
+        """Return the run's joint names, base first."""
+        return self.bag.joints
+
+    @property
+    def arm(self):
+        """Return the run's ArmDescription (None: unknown, see ``bag.arm_source``)."""
+        return self.bag.arm
+
+    @property
+    def paper_arm(self):
+        """Return whether the arm is the paper's (``link.*``, ``joint.*``), not a URDF's."""
+        return not self.bag.values['robot_description_file'] and (
+            self.arm is None or self.arm.name == PAPER_ROBOT)
+
+    @property
+    def views(self):
+        """Return the planes the arm is drawn in: (x, y) for the paper's, URDF_VIEWS else."""
+        return PAPER_VIEWS if self.paper_arm else URDF_VIEWS
+
+    def angle(self, j):
+        """Return the name of the angle of joint j, 0-based: θ1, or θ1 (shoulder_pan_joint)."""
+        return f'θ{j + 1}' if self.paper_arm else f'θ{j + 1} ({self.joints[j]})'
+
     def available(self, topic):
         """Return whether the data of ``topic`` is there to plot."""
         if topic == interface.JOINT_STATES.name:
@@ -65,7 +96,7 @@ class RunData:
 
     @property
     def lengths(self):
-        """Return the link lengths [m]."""
+        """Return the link lengths [m] of the paper's arm."""
         return np.array(self.bag.values['link.length'])
 
     @property
@@ -76,6 +107,14 @@ class RunData:
     def matched(self):
         """Return t [s], desired and achieved angles [rad] at the stamps both have."""
         return self.run['t_matched'], self.run['q_des'], self.run['q_matched']
+
+
+#: The robot name of the paper's arm's URDF (:func:`planar2dof_sim.urdf.urdf_text`).
+PAPER_ROBOT = 'planar2dof'
+#: Planes the arms are drawn in, as (horizontal, vertical) world axes (0: x, 1: y, 2: z).
+PAPER_VIEWS = ((0, 1),)
+URDF_VIEWS = ((0, 1), (0, 2))
+AXIS_NAMES = 'xyz'
 
 
 def is_bag(path):
@@ -90,7 +129,7 @@ def load_data(path):
     :raises OSError, ValueError, KeyError, McapError: the bag cannot be read
     """
     bag = read_run(path)
-    if len(bag.values['link.mass']) != len(bag.joints):
+    if joint_count(bag.values) != len(bag.joints):
         raise ValueError(f'{bag.parameter_note}; the figures need the parameters of the run')
     try:
         run = run_arrays(bag)
@@ -104,16 +143,66 @@ def nearest(t, instant):
     return int(np.argmin(np.abs(np.asarray(t) - instant)))
 
 
+def rigid_frames(arm, q):
+    """
+    Return the link frames of a URDF arm's bodies at joint angles ``q``, springs at rest.
+
+    The URDF's forward kinematics: each child link frame is its parent's moved by the
+    joint's origin and turned by the angle about the joint's axis; the world is the root
+    link's frame. (The description's arrays are read-only, which scipy's Rotation.apply
+    refuses: they are copied.)
+
+    :param arm: :class:`~planar2dof_sim.description.arm.ArmDescription`
+    :param q: joint angles, one row per instant (m, n) [rad]
+    :return: [(rotations (a scipy Rotation of m), origins (m, 3) [m])], one per body
+    """
+    q = np.atleast_2d(q)
+    rotation, origin, frames = Rotation.identity(len(q)), np.zeros((len(q), 3)), []
+    for i, joint in enumerate(arm.joints):
+        origin = origin + rotation.apply(np.array(joint.position))
+        rotation = (rotation * Rotation.from_matrix(np.array(joint.rotation))
+                    * Rotation.from_rotvec(np.outer(q[:, i], joint.axis)))
+        frames.append((rotation, origin))
+    return frames
+
+
+def rigid_points(arm, q):
+    """Return each joint's point and the tip (m, n + 1, 3) [m] of the rigid URDF arm at ``q``."""
+    frames = rigid_frames(arm, q)
+    rotation, origin = frames[-1]
+    return np.stack([o for _, o in frames] + [origin + rotation.apply(np.array(arm.tip))], axis=1)
+
+
+def rigid_centre_of_mass(arm, q, k=0):
+    """Return body k's centre of mass (m, 3) [m] of the rigid URDF arm at angles ``q``."""
+    rotation, origin = rigid_frames(arm, q)[k]
+    return origin + rotation.apply(np.array(arm.bodies[k].com))
+
+
+def desired_points(data, q):
+    """Return the joint points and tip (n + 1, 3) [m] of the rigid arm at angles ``q`` [rad]."""
+    if data.paper_arm:
+        xy = chain_points(q, data.lengths)[0]
+        return np.column_stack([xy, np.zeros(len(xy))])
+    return rigid_points(data.arm, q)[0]
+
+
 def arm_points(data):
     """
-    Return (t [s], points (n, 3, 2) [m], source): joint 1, joint 2 and tip in the x–y plane.
+    Return (t [s], points (n, links + 1, 3) [m], source): each joint's point and the tip.
 
-    From the measured centre-of-mass poses when the bag has /link_poses (the proximal end of
-    link 1 is CM₁ − R₁·(L₁/2, 0, 0), joint k + 1 is CMₖ + Rₖ·(Lₖ/2, 0, 0)), else from forward
-    kinematics of the measured joint angles.
+    From the measured centre-of-mass poses when the bag has /link_poses, else from forward
+    kinematics of the measured joint angles. The paper's arm: joint 1, joint 2 and tip (z of
+    the x–y plane), the proximal end of link 1 CM₁ − R₁·(L₁/2, 0, 0), joint k + 1 at
+    CMₖ + Rₖ·(Lₖ/2, 0, 0). A URDF arm (needs ``data.arm``): joint k at the origin of body k's
+    link frame, CMₖ − Rₖ·comₖ, and the tip at CMₙ + Rₙ·(tip − comₙ).
     """
+    if not data.paper_arm:
+        return _urdf_arm_points(data)
     if not data.available(interface.LINK_POSES.name):
-        return data.run['t'], chain_points(data.run['q'], data.lengths), 'FK of /joint_states'
+        xy = chain_points(data.run['q'], data.lengths)
+        return data.run['t'], np.concatenate([xy, np.zeros(xy.shape[:2] + (1,))], axis=2), \
+            'FK of /joint_states'
     stream = data.bag.streams[interface.LINK_POSES.name]
     poses = stream.rows.reshape(len(stream.t), -1, 7)
     ends = []
@@ -121,11 +210,29 @@ def arm_points(data):
         half = np.array([data.lengths[k] / 2.0, 0.0, 0.0])
         ends.append(Rotation.from_quat(poses[:, k, 3:]).apply(half))
     points = [poses[:, 0, :3] - ends[0]] + [poses[:, k, :3] + ends[k] for k in range(len(ends))]
-    return stream.t, np.stack(points, axis=1)[:, :, :2], data.bag.topic(interface.LINK_POSES.name)
+    return stream.t, np.stack(points, axis=1), data.bag.topic(interface.LINK_POSES.name)
+
+
+def _urdf_arm_points(data):
+    """Return arm_points of a URDF arm (see :func:`arm_points`)."""
+    arm = data.arm
+    if not data.available(interface.LINK_POSES.name):
+        return data.run['t'], rigid_points(arm, data.run['q']), 'rigid FK of /joint_states'
+    stream = data.bag.streams[interface.LINK_POSES.name]
+    poses = stream.rows.reshape(len(stream.t), -1, 7)
+    rotations = [Rotation.from_quat(poses[:, k, 3:]) for k in range(poses.shape[1])]
+    points = [poses[:, k, :3] - rotations[k].apply(np.array(body.com))
+              for k, body in enumerate(arm.bodies)]
+    points.append(poses[:, -1, :3] + rotations[-1].apply(arm.tip - arm.bodies[-1].com))
+    return stream.t, np.stack(points, axis=1), data.bag.topic(interface.LINK_POSES.name)
 
 
 def arm_limits(points, margin=0.02):
-    """Return (x limits, y limits) [m] holding every arm point and the base, plus a margin."""
+    """
+    Return (horizontal limits, vertical limits) [m] of arm points in one plane, base and margin.
+
+    :param points: arm points projected on the plane, (..., 2) [m]
+    """
     xy = np.concatenate([points.reshape(-1, 2), np.zeros((1, 2))])
     low, high = xy.min(axis=0) - margin, xy.max(axis=0) + margin
     return (low[0], high[0]), (low[1], high[1])

@@ -16,7 +16,8 @@
 report.md of a run: its parameters, Table 3, tracking errors, energy balance, the figures.
 
 Made of the same :class:`.data.RunData` the figures are, so its numbers are theirs; the
-sections a bag lacks the topics for are left out, and what was skipped is listed.
+sections a bag lacks the topics for are left out, and what was skipped is listed. The arm
+is named (the URDF's robot name, its joints) and every table row is a joint of the run.
 """
 
 import math
@@ -31,11 +32,25 @@ from ..metrics import degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
 from ..pid import GAIN_FIELDS
 
 
+def arm_rows(data):
+    """Return the Run table's rows naming the arm: robot name, joints, where it was read."""
+    v = data.bag.values
+    name = data.arm.name if data.arm is not None else 'unknown'
+    kind = "the paper's planar arm, of link.* and joint.*" if data.paper_arm else 'a URDF arm'
+    rows = [f'| arm | `{name}` ({kind}), {len(data.joints)} joints: '
+            f'{", ".join(f"`{j}`" for j in data.joints)} |']
+    if v['robot_description_file']:
+        rows.append(f'| robot_description_file | `{v["robot_description_file"]}` |')
+    rows.append(f'| arm read from | {data.bag.arm_source} |')
+    return rows
+
+
 def run_section(data):
     """Return the run metadata lines of report.md."""
     v = data.bag.values
     lines = ['## Run', '', '| item | value |', '|---|---|', f'| bag | `{data.bag.path}` |',
-             f'| namespace | `{data.bag.namespace}` |', f'| plant mode | {v["plant.mode"]} |',
+             f'| namespace | `{data.bag.namespace}` |'] + arm_rows(data) + [
+             f'| plant mode | {v["plant.mode"]} |',
              f'| control period | {v["control_period"] * 1e3:g} ms |',
              f'| integrator | {v["integrator.method"]} (rtol {v["integrator.rtol"]:g}, '
              f'atol {v["integrator.atol"]:g}) |',
@@ -54,9 +69,9 @@ def run_section(data):
     lines += ['', '| joint | ' + ' | '.join(f'{name} [{spec.unit}]' if spec.unit else name
                                             for name, spec in GAIN_FIELDS.items()) + ' |',
               '|---' * (len(GAIN_FIELDS) + 1) + '|']
-    for j in range(len(v['link.mass'])):
+    for j, joint in enumerate(data.joints):
         gains = assembly.pid_gains(v, j)
-        lines.append(f'| joint{j + 1} | ' + ' | '.join(
+        lines.append(f'| {joint} | ' + ' | '.join(
             f'{getattr(gains, name):g}' if isinstance(getattr(gains, name), float)
             else str(getattr(gains, name)) for name in GAIN_FIELDS) + ' |')
     if data.bag.parameter_note:
@@ -72,8 +87,8 @@ def table3_section(data):
              'achieved (paper) |', '|---|---|---|---|---|---|']
     for j, angle in enumerate(achieved):
         paper = (degrees_minutes(math.radians(PAPER_ACHIEVED_DEG[j]))
-                 if len(achieved) == len(PAPER_ACHIEVED_DEG) else '-')
-        lines.append(f'| θ{j + 1} | {degrees_minutes(v["trajectory.start"][j])} | '
+                 if data.paper_arm and len(achieved) == len(PAPER_ACHIEVED_DEG) else '-')
+        lines.append(f'| {data.angle(j)} | {degrees_minutes(v["trajectory.start"][j])} | '
                      f'{degrees_minutes(v["trajectory.final"][j])} | '
                      f'{degrees_minutes(angle)} | {math.degrees(angle):.4f} | {paper} |')
     note = f'Achieved = last {JS} position, at t = {data.end_time:g} s'
@@ -99,7 +114,8 @@ def tracking_section(data):
              f'last time abs error > {band} [s] |', '|---|---|---|---|---|']
     for j in range(len(peak)):
         last = last_exceedance(t, error[:, j])
-        lines.append(f'| θ{j + 1} | {math.degrees(peak[j]):.4f} | {math.degrees(rms[j]):.4f} | '
+        lines.append(f'| {data.angle(j)} | {math.degrees(peak[j]):.4f} | '
+                     f'{math.degrees(rms[j]):.4f} | '
                      f'{error[-1, j]:+.4f} | {"never" if last is None else f"{last:.3f}"} |')
     return lines + ['', f'Over {len(t)} steps matched by stamp. The run ends at T, so instead '
                     f'of a settling time the table gives the final error and the last time '
@@ -127,11 +143,17 @@ def figures_section(written):
     return lines
 
 
-def skipped_lines(skipped, data):
-    """Return one line per missing topic naming it and the outputs skipped for it."""
+def skipped_lines(skipped, data, unfit=()):
+    """
+    Return the lines of what was not drawn: per missing topic, then per output unfit.
+
+    A missing topic's line names it and the outputs skipped for it; an output that cannot
+    be drawn for the run's arm has 'skipped NAME: REASON'.
+    """
     return [f'{data.bag.topic(topic)} {data.reason(topic)}: {", ".join(o.name for o in items)} '
             'skipped'
-            for topic, items in skipped.items()]
+            for topic, items in skipped.items()] + [
+        f'skipped {output.name}: {reason}' for output, reason in unfit]
 
 
 def skipped_messages_section(data):
@@ -145,11 +167,25 @@ def skipped_messages_section(data):
         for (topic, reason), count in data.bag.skipped.items()] + ['']
 
 
-def report_markdown(data, written, skipped, seconds):
-    """Return the text of report.md."""
-    lines = [f'# Run report: {os.path.basename(data.bag.path)}', '',
-             'Two-link planar arm after Chhillar & Narwal (2018), recorded by the planar2dof_sim '
-             'node set.', '']
+def arm_line(data):
+    """Return the line under report.md's title: which arm ran."""
+    if data.paper_arm:
+        return ('Two-link planar arm after Chhillar & Narwal (2018), recorded by the '
+                'planar2dof_sim node set.')
+    name = f'`{data.arm.name}`' if data.arm is not None else '(name unknown)'
+    return (f'Serial arm {name} from its URDF, {len(data.joints)} joints '
+            f'({", ".join(data.joints)}), recorded by the planar2dof_sim node set; the '
+            "figures follow the paper's, the arm drawn from joint to joint in the x–y and x–z "
+            'planes.')
+
+
+def report_markdown(data, written, skipped, seconds, unfit=()):
+    """
+    Return the text of report.md.
+
+    :param unfit: [(Output, reason)] not drawn for the run's arm
+    """
+    lines = [f'# Run report: {os.path.basename(data.bag.path)}', '', arm_line(data), '']
     sections = [run_section]
     if data.run is not None:
         sections.append(table3_section)
@@ -162,8 +198,9 @@ def report_markdown(data, written, skipped, seconds):
     lines += figures_section(written)
     if data.bag.skipped:
         lines += skipped_messages_section(data)
-    if skipped:
-        lines += ['## Skipped', ''] + [f'- {line}' for line in skipped_lines(skipped, data)]
+    if skipped or unfit:
+        lines += ['## Skipped', ''] + [f'- {line}'
+                                       for line in skipped_lines(skipped, data, unfit)]
         lines.append('')
     lines.append(f'Report written in {seconds:.1f} s.')
     return '\n'.join(lines) + '\n'
