@@ -58,12 +58,12 @@ def test_default_and_joint_sections_layer_in_that_order():
 
 @pytest.mark.parametrize('text, message', [
     ('joints:\n  joint2:\n    stiffness: [1.0, -2.0, 3.0]\n',
-     r"joints\.joint2\.stiffness\[1\] = -2\.0 is out of range: must be a finite number "
+     r'joints\.joint2\.stiffness\[1\] = -2\.0 is out of range: must be a finite number '
      r'>= 0 \[N/m\]'),
     ('joints:\n  joint3:\n    tilt_damping: [1.0]\n',
      r'joints\.joint3\.tilt_damping = \[1\.0\] must have 2 entries'),
-    ('joints:\n  elbow:\n    gap: 0.1\n', r"joints\.elbow is not a joint of the arm; its joints: "
-     r'joint1, joint2, joint3'),
+    ('joints:\n  elbow:\n    gap: 0.1\n',
+     r'joints\.elbow is not a joint of the arm; its joints: joint1, joint2, joint3'),
     ('default:\n  stifness: [1, 2, 3]\n', r'default\.stifness is not a compliance key'),
     ('default:\n  gap: .inf\n', r'default\.gap = inf is out of range'),
     ('links: {}\n', r'holds the sections default and joints only'),
