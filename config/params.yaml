@@ -17,6 +17,7 @@
       k_tilt: [100.0, 1.0]
       c_tilt: [20.0, 0.01]
       gap: [0.0, 0.0]
+    robot_description: ''
     robot_description_file: ''
     compliance_file: ''
     initial_positions: [0.5235987755982988, 0.5235987755982988]

@@ -70,26 +70,29 @@ def arm_description(values):
     Return the :class:`~planar2dof_sim.description.urdf_reader.ArmDescription` of the run.
 
     :param values: validated flat parameters
-    :return: the URDF arm of ``robot_description_file``, or None for the paper's arm
-    :raises ParameterError: the file cannot be read, or holds a URDF that is refused, or
-        the per-joint parameters do not have one entry per URDF joint
+    :return: the URDF arm of ``robot_description`` (text) or ``robot_description_file``,
+        or None for the paper's arm
+    :raises ParameterError: the URDF cannot be read or is refused, or the per-joint
+        parameters do not have one entry per URDF joint
     """
-    path = values.get('robot_description_file')
-    if not path:
+    text, path = values.get('robot_description'), values.get('robot_description_file')
+    if not (text or path):
         return None
+    source = 'robot_description' if text else f'robot_description_file = {path!r}'
     try:
-        description = read_urdf_file(path)
+        description = (read_urdf(text, source='robot_description') if text
+                       else read_urdf_file(path))
     except OSError as error:
-        raise params.ParameterError(f'robot_description_file = {path!r} cannot be read: '
+        raise params.ParameterError(f'{source} cannot be read: '
                                     f'{error.strerror or error}') from None
     except UrdfError as error:
-        raise params.ParameterError(f'robot_description_file: {error}') from None
+        raise params.ParameterError(f'{source.split(" ")[0]}: {error}') from None
     n = len(description.joints)
     for name in params.PER_LINK:
         if name in values and not name.startswith(params.PAPER_ARM) and len(values[name]) != n:
             raise params.ParameterError(
-                f'{name} has {len(values[name])} entries; the URDF {path} has {n} joints '
-                f'({", ".join(description.joint_names)}): give one value per joint')
+                f'{name} has {len(values[name])} entries; the URDF of {source} has {n} '
+                f'joints ({", ".join(description.joint_names)}): give one value per joint')
     return description
 
 
@@ -97,7 +100,7 @@ def robot_description(values):
     """
     Return (URDF text, ArmDescription) of the run's arm, the one robot_description carries.
 
-    :return: the loaded ``robot_description_file``'s, or for the paper's arm the URDF
+    :return: the URDF loaded (``robot_description`` or its file), or for the paper's arm the URDF
         written from the parameters (:func:`planar2dof_sim.urdf.urdf_text`), read back
     """
     description = arm_description(values)
@@ -150,10 +153,10 @@ def build_trajectory(values):
               'duration': values['trajectory.duration'],
               'via_times': values['trajectory.via_times']}
     if values['trajectory.via_frame'] == 'cartesian':
-        if values.get('robot_description_file'):
+        if params.urdf_arm(values):
             raise params.ParameterError(
                 "trajectory.via_frame = cartesian needs the paper's planar two-link arm (its "
-                'inverse kinematics uses link.length); with robot_description_file give the '
+                'inverse kinematics uses link.length); with a URDF arm give the '
                 'via points as joint angles (via_frame = joint)')
         return JointTrajectory.from_cartesian_vias(
             via_points_xy=via.reshape(-1, 2), link_lengths=values['link.length'],

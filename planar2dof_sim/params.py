@@ -199,6 +199,9 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('joint.gap', [0.0, 0.0], 'm',
               'rest length of the joint springs along joint z (gap between the links)',
               minimum=0.0, per='link'),
+    ParamSpec('robot_description', '', '',
+              "the arm's URDF as text, as robot_state_publisher takes it (a parameter file's "
+              '`robot_description: |` block); wins over robot_description_file'),
     ParamSpec('robot_description_file', '', '',
               "URDF of a serial arm to simulate instead of the paper's (README, Your own arm); "
               "empty: the paper's arm, from link.* and joint.*, which a URDF run does not read"),
@@ -310,6 +313,11 @@ SCHEMA = {spec.name: spec for spec in (
 PER_LINK = tuple(name for name, spec in SCHEMA.items() if spec.per == 'link')
 #: Prefixes of the paper's arm: its cylinders and joints, not read when a URDF is given.
 PAPER_ARM = ('link.', 'joint.')
+
+
+def urdf_arm(values):
+    """Return whether a run's (or a file's) values describe a URDF arm, not the paper's."""
+    return bool(values.get('robot_description') or values.get('robot_description_file'))
 #: The PID gains: arrays in the schema, one scalar per PID node (``pid.kp`` -> ``kp``).
 GAINS = tuple(name for name in SCHEMA if name.startswith('pid.'))
 #: Names every PID declares besides its gains and joint_name.
@@ -319,9 +327,10 @@ NODE_PARAMETERS = {
     'plant': tuple(name for name in SCHEMA if name.startswith(
         ('link.', 'joint.', 'plant.', 'integrator.')) or name in (
         'gravity', 'initial_positions', 'control_period', 'run_duration', 'wait_for_recorder',
-        'robot_description_file', 'compliance_file')),
+        'robot_description', 'robot_description_file', 'compliance_file')),
     'trajectory': tuple(name for name in SCHEMA if name.startswith('trajectory.') or name in (
-        'link.length', 'control_period', 'wait_for_recorder', 'robot_description_file')),
+        'link.length', 'control_period', 'wait_for_recorder', 'robot_description',
+        'robot_description_file')),
     'pid': PID_SHARED,
 }
 #: Node name of joint N's PID (launch.sh: ``-r __node:=pid_jointN``), the section of its gains.
@@ -398,9 +407,8 @@ def _gain_arrays(path, flat, gains):
     :raises ParameterError: for a section of a joint the arm lacks, a joint's gain that is
         neither given nor defaulted, or anti-windup strategies that differ between joints
     """
-    urdf = flat.get('robot_description_file')
     sizing = next((name for name in PER_LINK if isinstance(flat.get(name), list)
-                   and not (urdf and name.startswith(PAPER_ARM))), None)
+                   and not (urdf_arm(flat) and name.startswith(PAPER_ARM))), None)
     n_joints = len(flat[sizing] if sizing else SCHEMA['link.mass'].default)
     extra = sorted(j for given in gains.values() for j in given if j >= n_joints)
     if extra:
@@ -491,7 +499,7 @@ def validate(values, names=None):
                              + ', '.join(names))
     checked = {name: SCHEMA[name].check(values[name]) for name in SCHEMA if name in names}
     per_link = [name for name in PER_LINK if name in checked and not (
-        checked.get('robot_description_file') and name.startswith(PAPER_ARM))]
+        urdf_arm(checked) and name.startswith(PAPER_ARM))]
     if not per_link:
         return checked
     n_links = len(checked[per_link[0]])
@@ -572,10 +580,9 @@ def ros_parameter_file(values=None):
     """
     values = values or {name: spec.default for name, spec in SCHEMA.items()}
     # A URDF run reads no link.* and joint.*: its file does not hold them.
-    urdf = values.get('robot_description_file')
     tree = {'/**': {'ros__parameters': nest(
         {name: value for name, value in values.items() if name not in GAINS
-         and not (urdf and name.startswith(PAPER_ARM))})}}
+         and not (urdf_arm(values) and name.startswith(PAPER_ARM))})}}
     for j in range(len(values['pid.kp'])):
         tree['/**/' + pid_node_name(j)] = {'ros__parameters': {
             name[len('pid.'):]: values[name][j] if SCHEMA[name].is_array else values[name]

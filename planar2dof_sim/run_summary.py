@@ -98,7 +98,7 @@ def main(argv=None):
     except (OSError, LookupError, KeyError, ValueError, McapError) as error:
         print(f'run_summary: {error}', file=sys.stderr)
         return 1
-    if bag.arm is not None and values['robot_description_file']:
+    if bag.arm is not None and params.urdf_arm(values):
         print(f'arm {bag.arm.name}: {len(bag.joints)} joints ({", ".join(bag.joints)})')
     print('\n'.join(summary_lines(run, values['trajectory.start'], values['trajectory.final'],
                                   bag.joints)))

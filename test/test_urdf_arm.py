@@ -77,6 +77,17 @@ def test_the_papers_urdf_gives_todays_joint_angles_offline(tmp_path):
     assert np.max(np.abs(through_urdf.q - today.q)) <= 1e-12
 
 
+def test_the_urdf_as_text_is_the_urdf_as_a_file(tmp_path):
+    """Prove robot_description (the URDF text, as robot_state_publisher takes it) = its file."""
+    values = params.load()
+    files = paper_as_urdf(tmp_path, values)
+    as_file = closed_loop.run(params.load(overrides=files))
+    as_text = closed_loop.run(params.load(overrides={
+        'robot_description': Path(files['robot_description_file']).read_text(encoding='utf-8'),
+        'compliance_file': files['compliance_file']}))
+    assert np.array_equal(as_text.q, as_file.q)
+
+
 def test_the_papers_urdf_gives_simulates_joint_angles_in_lockstep(tmp_path):
     """Prove a lockstep node set on the paper's URDF equals simulate's loop (≤ 1e-12 rad)."""
     values = params.load(overrides={'run_duration': RUN_DURATION})

@@ -331,14 +331,14 @@ def _bag_arm(text):
 
 def _parameter_arm(values):
     """Return (ArmDescription or None, source or why not) of the run's parameters."""
-    path = values['robot_description_file']
     try:
         arm = assembly.robot_description(values)[1]
     except params.ParameterError as error:
         return None, f'no /{interface.ROBOT_DESCRIPTION.name} in the bag, and {error}'
-    if path:
-        return arm, (f'robot_description_file {path} (the bag has no '
-                     f'/{interface.ROBOT_DESCRIPTION.name})')
+    if params.urdf_arm(values):
+        where = ('the robot_description parameter' if values.get('robot_description')
+                 else f'robot_description_file {values["robot_description_file"]}')
+        return arm, f'{where} (the bag has no /{interface.ROBOT_DESCRIPTION.name})'
     return arm, "the paper's arm, from the link.* and joint.* parameters"
 
 

@@ -32,7 +32,7 @@ import os
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .. import assembly, interface
+from .. import assembly, interface, params
 from ..bag.reader import joint_count, read_run, RunBag
 from ..kinematics import chain_points
 from ..run_summary import run_arrays
@@ -66,7 +66,7 @@ class RunData:
     @property
     def paper_arm(self):
         """Return whether the arm is the paper's (``link.*``, ``joint.*``), not a URDF's."""
-        return not self.bag.values['robot_description_file'] and (
+        return not params.urdf_arm(self.bag.values) and (
             self.arm is None or self.arm.name == PAPER_ROBOT)
 
     @property
