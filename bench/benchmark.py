@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The performance benchmark: seven figures, each beside a reference measured in the same run.
+The performance benchmark: nine figures, each beside a reference measured in the same run.
 
 :usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
 
@@ -37,6 +37,13 @@ The performance benchmark: seven figures, each beside a reference measured in th
    normal priority, against lockstep's tracking error (the offline loop's).
 7. CPU per control step summed over the node set's processes [ms], in the calm recorded
    realtime runs, against one control period.
+8. Right-hand side of an N-joint 3-D URDF arm (bench.chain_scaling) [µs per joint]: at
+   N = 12 against N = 2 (aim: linear in N, a ratio near 1); the whole table and the
+   least-squares line a + b·N are printed beside.
+9. Offline 10 s closed loop of the six-joint 3-D test arm [s]: DOPRI5 at the default
+   tolerances against the equivalent MuJoCo model (bench.mujoco_compliant) at the fastest
+   integrator and timestep within 1e-5 rad of our tight-tolerance run; their agreement is
+   printed too.
 
 Prints figures; never asserts on time (the machine is noisy: only the ratios of one run
 count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
@@ -45,8 +52,8 @@ count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
 import argparse
 import statistics
 
-from bench import bench_core, dds_pingpong, mujoco_reference, node_set_bench
-from bench import recorder_throughput
+from bench import bench_core, chain_scaling, dds_pingpong, mujoco_compliant, mujoco_reference
+from bench import node_set_bench, recorder_throughput
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 
@@ -123,6 +130,42 @@ def offline(values, table):
               f'{wall:.3f} ({spec}, {error:.0e} rad)', f'{mujoco_wall:.3f} (MuJoCo RK4 100 µs)',
               f'{wall / mujoco_wall:.2f}', '≤ 0.5')
     table.note(f'MuJoCo and flexible model joint angles differ by at most {difference:.1e} rad')
+
+
+def urdf_arms(values, table):
+    """Figures 8 and 9: the right-hand side against N, a 6-joint 3-D arm against MuJoCo."""
+    rows = chain_scaling.measure()
+    first, last = rows[0], rows[-1]
+    ratio = chain_scaling.per_joint_ratios(rows)[-1]
+    table.add(f'8. right-hand side of an N-joint 3-D URDF arm [µs/joint], N = {last[0]}',
+              f'{last[1] / last[0]:.3f}', f'{first[1] / first[0]:.3f} (N = {first[0]})',
+              f'{ratio:.2f}', '≈ 1 (linear in N)')
+    a, b = chain_scaling.linear_fit(rows)
+    table.note('right-hand side [µs per call] at N = '
+               + ', '.join(f'{n}: {compiled:.3f}' for n, compiled, _ in rows)
+               + f'; least-squares fit {a:.3f} + {b:.3f}·N µs')
+    duration = values['run_duration']
+    result = mujoco_compliant.compare(duration=duration)
+    for line in mujoco_compliant.candidate_lines(result):
+        table.note(f'6-joint arm, MuJoCo {line} against our DOPRI5 rtol '
+                   f'{mujoco_compliant.TIGHT["integrator.rtol"]:g}')
+    if result['mujoco'] is None:
+        table.add(f'9. offline {duration:g} s, 6-joint 3-D arm [s]', f'{result["ours_wall"]:.3f}',
+                  f'no MuJoCo candidate within {bench_core.ANGLE_BOUND:g} rad', '-', '≤ 0.5')
+        return
+    integrator, timestep = result['mujoco']
+    table.add(f'9. offline {duration:g} s, 6-joint 3-D arm [s]',
+              f'{result["ours_wall"]:.3f} (DOPRI5, {result["ours_error"]:.0e} rad)',
+              f'{result["mujoco_wall"]:.3f} (MuJoCo {integrator} {timestep * 1e6:g} µs)',
+              f'{result["ours_wall"] / result["mujoco_wall"]:.2f}', '≤ 0.5')
+    cpu_ratio = result['ours_cpu'] / result['mujoco_cpu']
+    table.note(f'6-joint arm: CPU time ours {result["ours_cpu"]:.3f} s, MuJoCo '
+               f'{result["mujoco_cpu"]:.3f} s: ratio {cpu_ratio:.2f}')
+    table.note(f'6-joint arm: MuJoCo and flexible model joint angles differ by at most '
+               f'{result["agreement"]:.1e} rad')
+    integrator, timestep, wall, _, error = result['accurate']
+    table.note(f'6-joint arm at equal accuracy: MuJoCo {integrator} {timestep * 1e6:g} µs '
+               f'({error:.1e} rad) {wall:.3f} s, ratio {result["ours_wall"] / wall:.2f}')
 
 
 def closed_loop_over_dds(values, table):
@@ -231,6 +274,8 @@ def main():
     offline(values, table)
     print('node set over DDS (separate processes)', flush=True)
     closed_loop_over_dds(values, table)
+    print('URDF arms (one process, no DDS)', flush=True)
+    urdf_arms(values, table)
     print()
     print(table.markdown())
 
