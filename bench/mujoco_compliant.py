@@ -74,7 +74,7 @@ import numpy as np
 from planar2dof_sim import closed_loop, params
 from planar2dof_sim.description.arm_parameters import arm_values
 from planar2dof_sim.description.compliance import read_compliance, read_compliance_file
-from planar2dof_sim.description.compliant_chain import axis_frame
+from planar2dof_sim.description.compliant_chain import axis_frame, damping_from_ratio
 from planar2dof_sim.description.urdf_reader import read_urdf_file
 from scipy.spatial.transform import Rotation
 
@@ -126,6 +126,7 @@ def build_mjcf(description, compliance, gravity, integrator='Euler', timestep=1e
         position = parent_axes.T @ joint.position
         x, y, z, w = Rotation.from_matrix(parent_axes.T @ joint.rotation @ axes).as_quat()
         inertia = axes.T @ body.inertia @ axes
+        damping, tilt_damping = damping_from_ratio(joint_compliance, body, joint.axis)
         lines = [f'<body name="{body.name}" pos="{_numbers(position)}" '
                  f'quat="{_numbers((w, x, y, z))}">',
                  f'<inertial pos="{_numbers(axes.T @ body.com)}" mass="{_numbers(body.mass)}" '
@@ -134,12 +135,11 @@ def build_mjcf(description, compliance, gravity, integrator='Euler', timestep=1e
                  + '"/>']
         for suffix, kind, axis, k in SLIDES:
             lines.append(_joint_xml(f'{joint.name}_{suffix}', kind, axis,
-                                    joint_compliance.stiffness[k], joint_compliance.damping[k]))
+                                    joint_compliance.stiffness[k], damping[k]))
         lines.append(_joint_xml(joint.name, 'hinge', '0 0 1'))
         for suffix, kind, axis, k in TILTS:
             lines.append(_joint_xml(f'{joint.name}_{suffix}', kind, axis,
-                                    joint_compliance.tilt_stiffness[k],
-                                    joint_compliance.tilt_damping[k]))
+                                    joint_compliance.tilt_stiffness[k], tilt_damping[k]))
         bodies.append('\n'.join(lines))
         actuators.append(f'<motor name="{joint.name}_motor" joint="{joint.name}" gear="1" '
                          'ctrllimited="false"/>')

@@ -318,6 +318,8 @@ PAPER_ARM = ('link.', 'joint.')
 def urdf_arm(values):
     """Return whether a run's (or a file's) values describe a URDF arm, not the paper's."""
     return bool(values.get('robot_description') or values.get('robot_description_file'))
+
+
 #: The PID gains: arrays in the schema, one scalar per PID node (``pid.kp`` -> ``kp``).
 GAINS = tuple(name for name in SCHEMA if name.startswith('pid.'))
 #: Names every PID declares besides its gains and joint_name.

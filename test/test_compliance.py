@@ -18,6 +18,8 @@ A URDF arm's compliance file and its first parameter set (no DDS).
 - The compliance YAML: defaults, a default section, per-joint sections, numbers as YAML
   1.2 writes them (1.0e6), and every refusal one line naming the joint, the key and the
   accepted range.
+- Dampings not given damp each joint mode at the damping ratio (a free decay's
+  logarithmic decrement).
 - arm_parameters: the rigid mass matrix it tunes on equals MuJoCo's (an independent
   rigid-body library reading the same URDF), the gains follow the documented formulas, the
   home pose respects the limits, and the file it prints loads as the run's parameters.
@@ -30,7 +32,10 @@ import numpy as np
 from planar2dof_sim import assembly, params
 from planar2dof_sim.description import arm_parameters
 from planar2dof_sim.description.compliance import DEFAULTS, read_compliance
-from planar2dof_sim.description.urdf_reader import read_urdf_file
+from planar2dof_sim.description.compliant_chain import compliant_chain
+from planar2dof_sim.description.urdf_reader import read_urdf, read_urdf_file
+from planar2dof_sim.integrator import PlantIntegrator
+from planar2dof_sim.model import quaternion
 from planar2dof_sim.params import ParameterError
 import pytest
 
@@ -124,3 +129,54 @@ def test_per_joint_values_must_match_the_urdf():
                        r'has 6 joints \(joint1, joint2, joint3, joint4, joint5, joint6\)'):
         assembly.arm_description(params.load(overrides={
             'robot_description_file': str(SIX_JOINT_ARM)}))
+
+
+#: One link on one joint, its centre of mass at the joint point: the joint's translational
+#: and tilt modes are single-degree-of-freedom oscillators of the link's mass and inertia.
+PENDULUM = """<?xml version="1.0"?>
+<robot name="bob">
+  <link name="base"/>
+  <joint name="hinge" type="continuous">
+    <parent link="base"/><child link="bob"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <link name="bob">
+    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="2.0"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial>
+  </link>
+</robot>
+"""
+
+
+def measured_damping_ratio(signal, dt):
+    """Return ζ of a decaying oscillation from its successive peaks (logarithmic decrement)."""
+    peaks = [k for k in range(1, len(signal) - 1)
+             if signal[k] > signal[k - 1] and signal[k] >= signal[k + 1] and signal[k] > 0]
+    decrement = np.log(signal[peaks[0]] / signal[peaks[1]])
+    return decrement / np.sqrt(4 * np.pi ** 2 + decrement ** 2)
+
+
+@pytest.mark.parametrize('mode', ['translation z', 'tilt x'])
+def test_dampings_from_the_ratio_damp_each_mode_at_that_ratio(mode):
+    """
+    Prove a joint without dampings given rings down at its damping ratio (ζ = 0.2).
+
+    The bob is pushed along joint z, or turned about joint x, and let go (gravity off): the
+    free decay's logarithmic decrement gives ζ, independent of how the damping was computed.
+    """
+    arm = read_urdf(PENDULUM)
+    chain = compliant_chain(arm, read_compliance('', arm.joint_names), 0.0)
+    x = chain.initial_state([0.0])
+    if mode == 'translation z':
+        x[2] += 1e-4  # 0.1 mm along joint z
+    else:
+        x[3:7] = quaternion.multiply([np.cos(5e-4), np.sin(5e-4), 0.0, 0.0], x[3:7])
+    integrator = PlantIntegrator(chain, 'DOPRI5', 1e-10, 1e-14, 1e-4)
+    dt, signal = 2e-5, []
+    for k in range(3000):
+        x = integrator.step(x, [0.0], k * dt, dt)
+        out = chain.outputs(x, [0.0])
+        signal.append(out.joint_displacements[0, 2] if mode == 'translation z'
+                      else out.tilt_angles[0, 0])
+    assert measured_damping_ratio(np.array(signal), dt) == pytest.approx(
+        DEFAULTS.damping_ratio, rel=0.02)

@@ -26,7 +26,13 @@ Keys, all in the joint frame (z the joint axis), with the defaults of :data:`DEF
 ``stiffness`` and ``damping`` along x, y, z, ``tilt_stiffness`` and ``tilt_damping`` about
 x and y, ``gap`` (rest length of the springs along z: the parent attachment sits that far
 before the URDF joint origin), ``end_stop_stiffness`` and ``end_stop_damping`` (the joint's
-position limits, where the URDF has them). The values are checked by the parameter schema's
+position limits, where the URDF has them). Dampings not given follow ``damping_ratio`` ζ:
+c = 2ζ√(k·m) along each axis with the child link's mass m, c = 2ζ√(k_t·J) about each tilt
+axis with the child link's inertia J about the joint point
+(:func:`~planar2dof_sim.description.compliant_chain.compliant_chain` computes them): one
+damping ratio suits a 10 kg upper arm and a 0.2 kg wrist flange alike, where one damping
+value would leave the first ringing and make the second so stiff a mode that the
+integrator's steps shrink tenfold. The values are checked by the parameter schema's
 validator (:class:`~planar2dof_sim.params.ParamSpec`), so a bad entry is one error naming the
 joint, the key and the accepted range.
 """
@@ -42,12 +48,14 @@ from ..params import ParameterError, ParamSpec, safe_load
 FIELDS = {spec.name: (spec, size) for spec, size in (
     (ParamSpec('stiffness', [1.0e6, 1.0e6, 1.0e6], 'N/m',
                'translational stiffness along joint x, y, z', minimum=0.0, per='list'), 3),
-    (ParamSpec('damping', [1.0e3, 1.0e3, 1.0e3], 'N·s/m',
-               'translational damping along joint x, y, z', minimum=0.0, per='list'), 3),
+    (ParamSpec('damping', None, 'N·s/m', 'translational damping along joint x, y, z '
+               '(default: from damping_ratio)', minimum=0.0, per='list'), 3),
     (ParamSpec('tilt_stiffness', [1.0e5, 1.0e5], 'N·m/rad',
                'rotational stiffness about joint x, y', minimum=0.0, per='list'), 2),
-    (ParamSpec('tilt_damping', [20.0, 20.0], 'N·m·s/rad',
-               'rotational damping about joint x, y', minimum=0.0, per='list'), 2),
+    (ParamSpec('tilt_damping', None, 'N·m·s/rad', 'rotational damping about joint x, y '
+               '(default: from damping_ratio)', minimum=0.0, per='list'), 2),
+    (ParamSpec('damping_ratio', 0.2, '', 'damping ratio ζ of the dampings not given, against '
+               'the child link', minimum=0.0), 0),
     (ParamSpec('gap', 0.0, 'm', 'rest length of the springs along joint z', minimum=0.0), 0),
     (ParamSpec('end_stop_stiffness', 1.0e3, 'N·m/rad',
                "stiffness of the end stops at the URDF's position limits", minimum=0.0), 0),
@@ -62,9 +70,10 @@ class JointCompliance:
     Springs and dampers of one joint, joint frame (z the joint axis).
 
     :ivar stiffness: translational stiffness (x, y, z) [N/m]
-    :ivar damping: translational damping (x, y, z) [N·s/m]
+    :ivar damping: translational damping (x, y, z) [N·s/m] (None: from damping_ratio)
     :ivar tilt_stiffness: about x, y [N·m/rad]
-    :ivar tilt_damping: about x, y [N·m·s/rad]
+    :ivar tilt_damping: about x, y [N·m·s/rad] (None: from damping_ratio)
+    :ivar damping_ratio: ζ of the dampings not given
     :ivar gap: spring rest length along z [m]
     :ivar end_stop_stiffness: [N·m/rad]
     :ivar end_stop_damping: [N·m·s/rad]
@@ -74,6 +83,7 @@ class JointCompliance:
     damping: tuple
     tilt_stiffness: tuple
     tilt_damping: tuple
+    damping_ratio: float
     gap: float
     end_stop_stiffness: float
     end_stop_damping: float
@@ -82,7 +92,8 @@ class JointCompliance:
 #: The documented defaults: a stiff joint (1 µm per N, 10 µrad per N·m), stiff enough
 #: that PIDs of 40 rad/s bandwidth (:mod:`.arm_parameters`) stay well below its modes on
 #: arms of a few kilograms, soft enough for the explicit integrator to keep up.
-DEFAULTS = JointCompliance(**{name: (tuple(spec.default) if size else spec.default)
+DEFAULTS = JointCompliance(**{name: (tuple(spec.default) if size and spec.default
+                                     else spec.default)
                               for name, (spec, size) in FIELDS.items()})
 
 
@@ -160,5 +171,6 @@ def from_parameters(values):
         stiffness=(column['k_xy'][i], column['k_xy'][i], column['k_z'][i]),
         damping=(column['c_xy'][i], column['c_xy'][i], column['c_z'][i]),
         tilt_stiffness=(column['k_tilt'][i],) * 2, tilt_damping=(column['c_tilt'][i],) * 2,
+        damping_ratio=DEFAULTS.damping_ratio,
         gap=column['gap'][i], end_stop_stiffness=DEFAULTS.end_stop_stiffness,
         end_stop_damping=DEFAULTS.end_stop_damping) for i in range(n)]

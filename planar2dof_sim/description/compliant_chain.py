@@ -68,6 +68,30 @@ def _joint_port(joint, gap, com):
     return origin - com, rotation
 
 
+def damping_from_ratio(compliance, body, axis):
+    """
+    Return the joint's (damping, tilt damping) with those not given from its damping ratio.
+
+    c = 2ζ√(k·m) along each axis, m the child body's mass; c = 2ζ√(k_t·J) about the joint
+    frame's x and y, J the child body's inertia about those axes through the joint point.
+
+    :param body: the joint's child :class:`~planar2dof_sim.description.arm.Body`
+    :param axis: the joint axis in the child's link frame
+    :return: (damping (x, y, z) [N·s/m], tilt damping (x, y) [N·m·s/rad])
+    """
+    ratio = compliance.damping_ratio
+    damping = compliance.damping or tuple(
+        2.0 * ratio * math.sqrt(k * body.mass) for k in compliance.stiffness)
+    if compliance.tilt_damping is not None:
+        return damping, compliance.tilt_damping
+    r = body.com  # the centre of mass from the joint point (the link frame's origin)
+    about_point = body.inertia + body.mass * (r @ r * np.eye(3) - np.outer(r, r))
+    frame = axis_frame(axis)
+    inertia_xy = [frame[:, k] @ about_point @ frame[:, k] for k in (0, 1)]
+    return damping, tuple(2.0 * ratio * math.sqrt(k * j)
+                          for k, j in zip(compliance.tilt_stiffness, inertia_xy))
+
+
 def _end_stop(joint, compliance):
     if joint.kind != 'revolute' or (joint.lower is None and joint.upper is None):
         return FREE
@@ -102,8 +126,10 @@ def compliant_chain(description, compliance, gravity):
         else:
             distal = ModulatedTransformer(description.tip - body.com)
         links.append(RigidLink(body.name, body.mass, body.inertia, proximal, distal, gravity_w))
-    flexible = [FlexibleJoint(joint.name, c.stiffness, c.damping, c.tilt_stiffness,
-                              c.tilt_damping, c.gap, _end_stop(joint, c),
-                              math.inf if joint.effort is None else joint.effort)
-                for joint, c in zip(joints, compliance)]
+    flexible = []
+    for joint, body, c in zip(joints, description.bodies, compliance):
+        damping, tilt_damping = damping_from_ratio(c, body, joint.axis)
+        flexible.append(FlexibleJoint(joint.name, c.stiffness, damping, c.tilt_stiffness,
+                                      tilt_damping, c.gap, _end_stop(joint, c),
+                                      math.inf if joint.effort is None else joint.effort))
     return SerialChain(links, flexible, ground)
