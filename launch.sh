@@ -116,16 +116,16 @@ start() {  # name, executable, args...: own process group, output to the run's l
   pids[$name]=$!
   echo "$name ${pids[$name]}" >> "$logs/pids"  # which PID was which, after the fact
 }
-stop_all() {
+stop_group() {  # names...: SIGINT, then up to 8 s to exit; SIGTERM, then SIGKILL what hangs
   local name
-  for name in "${!pids[@]}"; do kill -INT -- "-${pids[$name]}" 2>/dev/null || true; done
-  for _ in $(seq 50); do
+  for name in "$@"; do kill -INT -- "-${pids[$name]}" 2>/dev/null || true; done
+  for _ in $(seq 80); do
     local alive=0
-    for name in "${!pids[@]}"; do kill -0 "${pids[$name]}" 2>/dev/null && alive=1; done
+    for name in "$@"; do kill -0 "${pids[$name]}" 2>/dev/null && alive=1; done
     [ $alive = 0 ] && return 0
     sleep 0.1
   done
-  for name in "${!pids[@]}"; do
+  for name in "$@"; do
     if kill -0 "${pids[$name]}" 2>/dev/null; then
       echo "launch.sh: $name ignored SIGINT; sending SIGTERM, then SIGKILL" >&2
       kill -TERM -- "-${pids[$name]}" 2>/dev/null || true
@@ -133,6 +133,15 @@ stop_all() {
       kill -KILL -- "-${pids[$name]}" 2>/dev/null || true
     fi
   done
+}
+stop_all() {
+  # The recorder last: a node waits at exit until its subscribers have what it sent, and a
+  # sample the transport dropped comes again only then, to a recorder still recording.
+  local name others=()
+  for name in "${!pids[@]}"; do [ "$name" = recorder ] || others+=("$name"); done
+  [ ${#others[@]} -gt 0 ] && stop_group "${others[@]}"
+  [ -n "${pids[recorder]:-}" ] && stop_group recorder
+  return 0
 }
 reap() {  # wait for every node still listed; report each non-zero exit status
   local name rc

@@ -53,24 +53,31 @@ def start(name, args, env, logs):
 
 def stop(processes, timeout=10.0):
     """
-    SIGINT every process group still alive; SIGKILL what has not exited after a while.
+    SIGINT every process group still alive, the recorder last; SIGKILL what hangs.
+
+    The recorder is stopped once the others have exited: a node waits at exit until its
+    subscribers acknowledged what it sent (node_main.flush_publishers), and a sample the
+    transport dropped comes again only then, to a recorder that must still be there.
 
     A node still alive after ``timeout`` first gets SIGUSR1, which prints its threads' Python
     stacks into its log (node_main registers faulthandler), so a hang can be told apart.
     """
-    for process in processes.values():
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGINT)
     codes = {}
-    for name, process in processes.items():
-        try:
-            codes[name] = process.wait(timeout)
-        except subprocess.TimeoutExpired:
-            process.send_signal(signal.SIGUSR1)
-            time.sleep(1.0)
-            os.killpg(process.pid, signal.SIGKILL)
-            codes[name] = process.wait()
-    return codes
+    for last in (False, True):
+        group = {name: process for name, process in processes.items()
+                 if (name == 'recorder') == last}
+        for process in group.values():
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+        for name, process in group.items():
+            try:
+                codes[name] = process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                process.send_signal(signal.SIGUSR1)
+                time.sleep(1.0)
+                os.killpg(process.pid, signal.SIGKILL)
+                codes[name] = process.wait()
+    return {name: codes[name] for name in processes}
 
 
 def wait_for_line(logs, name, text, process, timeout=30.0):

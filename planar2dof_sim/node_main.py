@@ -36,6 +36,7 @@ import threading
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 
@@ -46,6 +47,11 @@ SPIN_WAKE_PERIOD = 0.1
 EXIT_DEADLINE = 5.0
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
 EXIT_BAD_PARAMETER = 2
+#: Longest wait at a node's exit for every subscriber's acknowledgement of what it published
+#: [s of wall time]: more than one of Fast DDS's 3 s heartbeat periods, after which a sample
+#: the transport dropped (a busy recorder's full queue) is sent again; a writer gone before
+#: that takes it with it. Below the 10 s a launcher waits before it kills.
+ACK_TIMEOUT = 5.0
 #: Environment variable with the PID of the process that started the node (launch.sh sets it).
 LAUNCHER_PID_VARIABLE = 'PLANAR2DOF_SIM_LAUNCHER_PID'
 #: Signals that request a stop (see :func:`init`).
@@ -204,11 +210,34 @@ def freeze_start_up_objects():
     gc.freeze()
 
 
+def flush_publishers(node, timeout=ACK_TIMEOUT):
+    """
+    Wait until every subscriber acknowledged what the node's publishers sent (reliable QoS).
+
+    A topic still unacknowledged after ``timeout`` (a subscriber gone without a goodbye, or
+    one that did not catch up) is named in a warning.
+
+    :param timeout: wall time the whole wait may take [s]
+    :return: the names of the topics left unacknowledged
+    """
+    deadline = time.monotonic() + timeout
+    late = [publisher.topic_name for publisher in node.publishers
+            if not publisher.wait_for_all_acked(Duration(
+                seconds=max(0.0, deadline - time.monotonic())))]
+    if late:
+        node.get_logger().warning(
+            f'not every subscriber acknowledged {", ".join(late)} within {timeout:g} s; '
+            'they may have missed the last messages')
+    return late
+
+
 def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLINE):
     """
     Run a node until ``spin`` returns (after a stop request: see :func:`init`); return the status.
 
-    Once ``spin`` has returned (or raised), the node has ``exit_deadline`` to tear down and
+    Once ``spin`` has returned, the node waits (:func:`flush_publishers`) until its
+    subscribers have what it published, so that nothing a recorder still needed is lost with
+    the process. Then (or once ``spin`` raised) it has ``exit_deadline`` to tear down and
     exit: a node still alive then (a shutdown hang: one was seen twice in the tests) prints
     every thread's Python stack to stderr and exits with status 1 instead of hanging on.
     Work that must not be cut short (the recorder finishing its bag) belongs in ``spin``,
@@ -239,7 +268,9 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
                 print(f'{name}: {error}', file=sys.stderr)
             return EXIT_BAD_PARAMETER
         freeze_start_up_objects()
-        return spin(node) or 0
+        status = spin(node) or 0
+        flush_publishers(node)
+        return status
     finally:
         faulthandler.dump_traceback_later(exit_deadline, exit=True)
         if node is not None:

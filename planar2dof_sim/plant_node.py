@@ -40,7 +40,6 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from std_msgs.msg import Bool, String
@@ -69,9 +68,6 @@ RECORDER_LAG = interface.STREAM_QOS.depth // 2
 #: Wall time a recorder that far behind may write nothing before the plant stops waiting
 #: for it (a dead one must not stall the run for good; a busy one catches up sooner) [s].
 RECORDER_TIMEOUT = 5.0
-#: Longest wait at the end of a run for every subscriber's acknowledgement [s of wall time]:
-#: more than two of Fast DDS's 3 s heartbeat periods, after which a lost sample is resent.
-FLUSH_TIMEOUT = 10.0
 
 
 class Plant(Node):
@@ -451,26 +447,6 @@ class Plant(Node):
             self.get_logger().info('plant: plant.exit_when_done is false: stepping on until '
                                    'a signal')
 
-    def flush(self, timeout=FLUSH_TIMEOUT):
-        """
-        Wait until every subscriber acknowledged what was published (reliable QoS).
-
-        A sample the transport dropped is sent again only after the writer's next heartbeat
-        (Fast DDS: every 3 s), so the wait must outlast one: a plant that exited earlier took
-        the last messages (/run_complete) with it. A topic still unacknowledged at the end is
-        named in a warning.
-
-        :param timeout: wall time the whole wait may take [s]
-        """
-        deadline = time.monotonic() + timeout
-        unacknowledged = [name for name, publisher in self._topic_publishers.items()
-                          if not publisher.wait_for_all_acked(Duration(
-                              seconds=max(0.0, deadline - time.monotonic())))]
-        if unacknowledged:
-            self.get_logger().warning(
-                f'plant: not every subscriber acknowledged {", ".join(unacknowledged)} within '
-                f'{timeout:g} s; they may have missed the last messages')
-
     def _publish_state(self):
         sec, nanosec = lockstep.split_nanoseconds(round(self.step * self.dt * 1e9))
         out = self.chain.outputs(self.state, self.applied)
@@ -523,8 +499,6 @@ class Plant(Node):
 def spin_until_done(node):
     """Spin the plant until its run is complete; return its exit status."""
     bounded_spin(node, until=lambda: node.done)
-    if node.done:  # not after a stop request (signal, launcher gone): the run was cut short
-        node.flush()
     return node.exit_code
 
 
