@@ -28,12 +28,17 @@
   <exec_depend>visualization_msgs</exec_depend>
   <!-- Python libraries; the -pip keys are not in rosdistro: rosdep/planar2dof_sim.yaml
        defines them (and python3-numba, whose rosdistro rule has no Ubuntu noble) -->
+  <exec_depend>python3-dask-pip</exec_depend>
+  <exec_depend>python3-distributed-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-optuna-pip</exec_depend>
   <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-pyarrow-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-tqdm-pip</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>ament_copyright</test_depend>

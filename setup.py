@@ -50,6 +50,8 @@ setup(
             'recorder = planar2dof_sim.recorder_node:main',
             'bag_repair = planar2dof_sim.bag.repair:main',
             'report = planar2dof_sim.report.cli:main',
+            'sweep = planar2dof_sim.study.sweep:main',
+            'tune = planar2dof_sim.study.tune:main',
         ],
     },
 )

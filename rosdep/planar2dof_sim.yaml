@@ -31,3 +31,38 @@ python3-rosbags-pip:
   ubuntu:
     pip:
       packages: [rosbags]
+python3-dask-pip:
+  debian:
+    pip:
+      packages: [dask]
+  ubuntu:
+    pip:
+      packages: [dask]
+python3-distributed-pip:
+  debian:
+    pip:
+      packages: [distributed]
+  ubuntu:
+    pip:
+      packages: [distributed]
+python3-optuna-pip:
+  debian:
+    pip:
+      packages: [optuna]
+  ubuntu:
+    pip:
+      packages: [optuna]
+python3-pyarrow-pip:
+  debian:
+    pip:
+      packages: [pyarrow]
+  ubuntu:
+    pip:
+      packages: [pyarrow]
+python3-tqdm-pip:
+  debian:
+    pip:
+      packages: [tqdm]
+  ubuntu:
+    pip:
+      packages: [tqdm]

@@ -40,6 +40,7 @@ LAYERS = (
     ('model', {'model'}),
     ('control', {'kinematics', 'trajectory', 'pid', 'integrator', 'integration_methods',
                  'params', 'assembly', 'closed_loop', 'metrics', 'pacing', 'commands'}),
+    ('study', {'study'}),
     ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params',
              'urdf'}),
     ('bag', {'bag'}),
@@ -47,7 +48,7 @@ LAYERS = (
              'run_summary', 'report'}),
 )
 #: Modules that import no ROS package, whatever their layer.
-ROS_FREE_LAYERS = ('model', 'control')
+ROS_FREE_LAYERS = ('model', 'control', 'study')
 ROS_FREE = {'lockstep', 'pacing', 'commands', 'cdr', 'messages'}
 #: Top-level packages that are ROS (middleware, message types).
 ROS_PACKAGES = {'rclpy', 'rosidl_runtime_py', 'builtin_interfaces', 'rcl_interfaces',
@@ -140,7 +141,7 @@ def test_no_node_imports_another_node():
 
 
 def test_the_ros_free_modules_import_no_ros_package():
-    """Prove model, control, lockstep, pacing and commands run without ROS."""
+    """Prove model, control, study, lockstep, pacing and commands run without ROS."""
     for name, (_, outside) in GRAPH.items():
         if LAYERS[_layer(name)][0] in ROS_FREE_LAYERS or name in ROS_FREE:
             ros = {p for p in outside if p in ROS_PACKAGES or p.endswith('_msgs')}

@@ -40,15 +40,20 @@ MANIFEST = ROOT / 'package.xml'
 # package's module has the package's own name and key.
 PYTHON_KEYS = {
     'catkin_pkg': 'python3-catkin-pkg-modules',
+    'dask': 'python3-dask-pip',
+    'distributed': 'python3-distributed-pip',
     'matplotlib': 'python3-matplotlib',
     'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-ros2-support-pip',
     'numba': 'python3-numba',
     'numpy': 'python3-numpy',
+    'optuna': 'python3-optuna-pip',
     'PIL': 'python3-pil',
+    'pyarrow': 'python3-pyarrow-pip',
     'pytest': 'python3-pytest',
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',
+    'tqdm': 'python3-tqdm-pip',
     'yaml': 'python3-yaml',
 }
 
