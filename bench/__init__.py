@@ -13,12 +13,14 @@
 # limitations under the License.
 
 """
-The benchmarks: figures of the physics core, the node set, DDS and the recorder.
+The benchmarks: figures of the physics core, the node set, DDS, the recorder, the studies.
 
 Run from the repository root as modules, after ``source scripts/env.sh``:
-``python -m bench.benchmark`` (all seven figures; ``scripts/benchmark.sh`` installs MuJoCo
+``python -m bench.benchmark`` (all eight figures; ``scripts/benchmark.sh`` installs MuJoCo
 first), or one part: ``bench.bench_core``, ``bench.mujoco_reference``, ``bench.dds_pingpong``,
-``bench.node_set_bench``, ``bench.recorder_throughput``; ``bench.delay_margin`` and
+``bench.node_set_bench``, ``bench.recorder_throughput``, ``bench.sweep_bench`` (a study's
+sweep on Dask beside MuJoCo's), ``bench.engine_overhead`` (Dask's or Ray's start-up and
+per-task overhead); ``bench.delay_margin`` and
 ``bench.reliability`` print README's delay-margin and Reliability tables. The root on
 ``sys.path`` gives them each other, :mod:`harness`, and the working tree's planar2dof_sim
 ahead of an installed copy; the nodes they start are the installed executables. Not

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The performance benchmark: seven figures, each beside a reference measured in the same run.
+The performance benchmark: eight figures, each beside a reference measured in the same run.
 
 :usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
 
@@ -37,6 +37,9 @@ The performance benchmark: seven figures, each beside a reference measured in th
    normal priority, against lockstep's tracking error (the offline loop's).
 7. CPU per control step summed over the node set's processes [ms], in the calm recorded
    realtime runs, against one control period.
+8. Studies [s of wall time]: a Monte Carlo sweep of the 10 s maneuver (1000 samples) on the
+   Dask engine with one worker per core, against the same sweep of the MuJoCo model
+   through the same engine (bench.sweep_bench).
 
 Prints figures; never asserts on time (the machine is noisy: only the ratios of one run
 count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
@@ -46,7 +49,7 @@ import argparse
 import statistics
 
 from bench import bench_core, dds_pingpong, mujoco_reference, node_set_bench
-from bench import recorder_throughput
+from bench import recorder_throughput, sweep_bench
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 
@@ -219,16 +222,31 @@ def realtime_modes(values, table):
     table.note(f'recorded realtime CPU per node (% of one core, first calm run): {shares}')
 
 
+def studies(samples, table):
+    """Figure 8: the sweep of ``samples`` maneuvers on the engine, ours and MuJoCo's."""
+    figures = sweep_bench.measure(samples)
+    table.add(f'8. sweep of {samples} × 10 s maneuvers, {figures["workers"]} workers [s]',
+              f'{figures["ours"]:.1f}', f'{figures["mujoco"]:.1f} (MuJoCo, same engine)',
+              f'{figures["ours"] / figures["mujoco"]:.3f}',
+              f'≤ {sweep_bench.GOAL_RATIO:g}; ≤ {sweep_bench.GOAL_SECONDS:g} s')
+    for line in sweep_bench.lines(figures)[4:]:
+        table.note('sweep: ' + line.strip())
+
+
 def main():
     """Run every figure and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=10.0,
                         help='simulated time of every run [s] (the paper: 10)')
+    parser.add_argument('--sweep-samples', type=int, default=1000,
+                        help='samples of the studies figure (8)')
     args = parser.parse_args()
     values = params.load(overrides={'run_duration': args.duration})
     table = Table()
     print('offline (one process, no DDS)', flush=True)
     offline(values, table)
+    print('studies (Dask engine, local cluster)', flush=True)
+    studies(args.sweep_samples, table)
     print('node set over DDS (separate processes)', flush=True)
     closed_loop_over_dds(values, table)
     print()
