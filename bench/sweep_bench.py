@@ -38,7 +38,7 @@ import time
 
 from bench import bench_core, engine_overhead, mujoco_reference
 import numpy as np
-from planar2dof_sim import assembly, params
+from planar2dof_sim import assembly
 from planar2dof_sim.study import engine, sampling, spec as study_spec, sweep
 import yaml
 

@@ -29,7 +29,7 @@ from distributed import Client, LocalCluster
 from harness.node_set import BIN
 import numpy as np
 from planar2dof_sim import closed_loop, params
-from planar2dof_sim.study import sampling, spec as study_spec, store, sweep
+from planar2dof_sim.study import evaluate, sampling, spec as study_spec, store, sweep
 import pyarrow.parquet as pq
 import pytest
 from scipy.stats import qmc
@@ -143,6 +143,28 @@ def test_a_killed_sweep_resumes_where_it_stopped(grid_run, tmp_path, cluster):
                                          progress=False)
     assert ran == 20 - finished
     assert comparable(resumed) == comparable(table)
+
+
+@pytest.mark.parametrize('error, tail_effort, stable', [
+    (0.05, 1.0, True), (0.15, 1.0, False), (0.05, 2.0, False), (float('nan'), 1.0, False)])
+def test_the_stable_flag_needs_bounded_error_and_no_effort_at_the_limit_at_the_end(
+        error, tail_effort, stable):
+    """Prove stable means finite, max error <= 0.1 rad, not at the limit in the last 10 %."""
+    n = 101
+    t = np.linspace(0.0, 1.0, n)
+    q_des = np.zeros((n, 2))
+    q = np.zeros((n, 2))
+    q[50, 1] = error
+    tau = np.full((n, 2), 0.5)
+    tau[95, 1] = tail_effort           # pid.effort_limit of joint 2: 2 N·m
+    energy = np.linspace(0.0, 1.0, n)
+    record = closed_loop.RunRecord(t, q, q, tau, q_des, q_des, np.zeros((n, 3)), energy,
+                                   energy, np.zeros(n))
+    row = evaluate.metric_values(record, params.load())
+    assert row['stable'] is stable
+    if error == error:
+        assert row['max_error_j2_rad'] == error and row['max_error_rad'] == error
+        assert row['saturated_share'] == (1 / n if tail_effort == 2.0 else 0.0)
 
 
 def test_monte_carlo_draws_follow_their_distributions():

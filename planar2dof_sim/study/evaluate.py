@@ -21,10 +21,13 @@ peak |τ| [N·m]; the worst max error over the joints, the share of steps with a
 ``pid.effort_limit`` (:func:`planar2dof_sim.metrics.saturation`), the relative energy-balance
 residual, the stable flag and the wall time [s].
 
-Stable: the run finished with a finite state and no joint is at its effort limit over the
-last :data:`SETTLE_SHARE` of its steps (a loop that diverges or rings, as the old gains do
-beyond 5 ms of delay, ends up pinned at the limit). A run that stops on a non-finite state
-is a row too: NaN metrics, not stable, its error in ``failure``.
+Stable: the run finished with a finite state, its max tracking error stays within
+:data:`STABLE_ERROR` and no joint is at its effort limit over the last :data:`SETTLE_SHARE`
+of its steps. A loop that diverges or rings either ends up pinned at the limit (the old
+gains beyond 5 ms of delay) or leaves the plan by more than that (joint 2 at kp 0.2, kd
+0.005 and 5 ms: 97° after 8 s, never at its limit); the default gains stay within 0.013 rad
+up to 20 ms of delay. A run that stops on a non-finite state is a row too: NaN metrics, not
+stable, its error in ``failure``.
 """
 
 import math
@@ -38,6 +41,8 @@ from ..integrator import NonFiniteStateError
 
 #: Share of a run's last steps in which a stable run has no joint at the effort limit.
 SETTLE_SHARE = 0.1
+#: Max tracking error of a stable run [rad] (5.7°).
+STABLE_ERROR = 0.1
 
 
 def metric_values(record, values):
@@ -62,7 +67,8 @@ def metric_values(record, values):
     finite = bool(np.all(np.isfinite(record.q)))
     row.update(max_error_rad=float(np.max(peak)), saturated_share=share,
                energy_residual=float(record.energy_residual()),
-               stable=finite and tail_share == 0.0, failure='')
+               stable=finite and tail_share == 0.0 and float(np.max(peak)) <= STABLE_ERROR,
+               failure='')
     return row
 
 

@@ -21,6 +21,7 @@ the report does. Angles are drawn in degrees (the table holds radians: ``_rad`` 
 
 import math
 
+from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 import numpy as np
 
@@ -36,6 +37,8 @@ def heatmap(table, x, y, metric, path):
     """
     Draw the mean of ``metric`` over each (x, y) grid point as a heat map; save it to path.
 
+    The colours are logarithmic when the cells span more than a factor of ten.
+
     :param table: the study's rows (pyarrow Table); x, y: two grid axes' columns
     """
     xs, ys, zs = (np.asarray(table[c].to_pylist(), dtype=float) for c in (x, y, metric))
@@ -49,14 +52,20 @@ def heatmap(table, x, y, metric, path):
                 grid[i, j] = np.nanmean(cell) * factor if np.any(np.isfinite(cell)) else np.nan
     figure = Figure(figsize=(6.4, 4.8), dpi=80)
     axes = figure.subplots()
-    image = axes.imshow(grid, origin='lower', aspect='auto', cmap='viridis')
+    finite = grid[np.isfinite(grid)]
+    # A colour scale in decades where the cells span more than one (an unstable corner).
+    spread = finite.size and finite.min() > 0.0 and finite.max() > 10.0 * finite.min()
+    image = axes.imshow(grid, origin='lower', aspect='auto', cmap='viridis',
+                        norm=LogNorm() if spread else None)
     axes.set_xticks(range(len(x_values)), [f'{v:.3g}' for v in x_values])
     axes.set_yticks(range(len(y_values)), [f'{v:.3g}' for v in y_values])
     for i in range(len(y_values)):
         for j in range(len(x_values)):
             if np.isfinite(grid[i, j]):
+                red, green, blue, _ = image.cmap(image.norm(grid[i, j]))
+                dark = 0.299 * red + 0.587 * green + 0.114 * blue < 0.5
                 axes.text(j, i, f'{grid[i, j]:.3g}', ha='center', va='center', fontsize=7,
-                          color='white' if grid[i, j] < np.nanmean(grid) else 'black')
+                          color='white' if dark else 'black')
     axes.set_xlabel(x)
     axes.set_ylabel(y)
     figure.colorbar(image, label=label)

@@ -28,7 +28,7 @@ A study's spec (YAML): what to sample, how many, with which options; checked in 
       link.mass[1]: {normal: {mean: 0.1, std: 0.01}}        # truncated to the schema range
       joint.k_z[0]: {latin-hypercube: {low: 4000.0, high: 6000.0}}
     options: {command_delay: 0, integrator: DOPRI5}          # per sample
-    heatmap: {x: pid.kp[0], y: pid.kp[1], metric: max_error_rad}
+    heatmap: {x: 'pid.kp[0]', y: 'pid.kp[1]', metric: max_error_rad}
 
 The grid axes form a Cartesian product (in the order given); each grid point gets
 ``count`` draws of the random axes, so a study has ``product(grid sizes) × count``
