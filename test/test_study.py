@@ -23,6 +23,7 @@ computed here, and the fault cases against the undisturbed table.
 import os
 import signal
 import subprocess
+import sys
 import time
 
 from distributed import Client, LocalCluster
@@ -30,6 +31,7 @@ from harness.node_set import BIN
 import numpy as np
 from planar2dof_sim import closed_loop, params
 from planar2dof_sim.study import evaluate, sampling, spec as study_spec, store, sweep
+import pyarrow.csv
 import pyarrow.parquet as pq
 import pytest
 from scipy.stats import qmc
@@ -93,6 +95,29 @@ def test_a_sweep_of_20_samples_gives_every_row_of_the_closed_loop(grid_run):
     assert metadata[store.SPEC_KEY].decode() == spec.text
     assert metadata[store.VERSION_KEY].decode() == store.package_version() == '0.1.0'
     assert paths['heatmap'].stat().st_size > 10000 and 'errors' not in paths
+
+
+def test_the_csv_table_holds_the_same_rows_and_the_metadata_lines(grid_run):
+    """Prove ``--csv``'s table: two ``#`` lines (version, spec), then the Parquet rows."""
+    spec, table, _, out = grid_run
+    path = store.ResultStore(out, spec).write_results(csv=True)
+    head = path.read_text().splitlines()[:2]
+    assert head == [f'# planar2dof_sim.version: {store.package_version()}',
+                    f'# planar2dof_sim.spec: {spec.text}']
+    rows = pyarrow.csv.read_csv(path, read_options=pyarrow.csv.ReadOptions(skip_rows=2))
+    assert rows.column_names == table.column_names
+    assert rows['sample'].to_pylist() == table['sample'].to_pylist()
+    np.testing.assert_array_equal(rows['max_error_j2_rad'].to_numpy(),
+                                  table['max_error_j2_rad'].to_numpy())
+
+
+def test_dask_s_environment_variable_names_the_cluster():
+    """Prove DASK_SCHEDULER_ADDRESS is the address used when --address is not given."""
+    code = 'from planar2dof_sim.study import engine; print(engine.scheduler_address())'
+    env = dict(os.environ, DASK_SCHEDULER_ADDRESS='tcp://127.0.0.1:8786')
+    printed = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
+                             text=True, check=True).stdout
+    assert printed.strip() == 'tcp://127.0.0.1:8786'
 
 
 def test_one_worker_gives_the_same_table(grid_run, tmp_path):
