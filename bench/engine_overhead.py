@@ -45,7 +45,7 @@ def _dask(workers, tasks, round_trips):
     from distributed import Client, LocalCluster
     start = time.perf_counter()
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      host='127.0.0.1', dashboard_address=None,
+                      host='127.0.0.1', dashboard_address='127.0.0.1:0',
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         client.submit(noop, -1).result()
         started = time.perf_counter() - start

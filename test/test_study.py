@@ -20,6 +20,7 @@ cluster binds 127.0.0.1. Each table is checked against closed_loop.run of the sa
 computed here, and the fault cases against the undisturbed table.
 """
 
+from contextlib import suppress
 import os
 import signal
 import subprocess
@@ -52,7 +53,7 @@ def comparable(table):
 def cluster():
     """Yield a local cluster of two single-threaded worker processes on loopback."""
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
-                      dashboard_address=None) as local:
+                      dashboard_address='127.0.0.1:0') as local:
         yield local
 
 
@@ -132,7 +133,8 @@ def test_a_killed_worker_leaves_every_row_once(grid_run, tmp_path):
     spec, table, _, _ = grid_run
     killed = []
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host='127.0.0.1',
-                      dashboard_address=None) as local, Client(local) as client:
+                      dashboard_address='127.0.0.1:0') as local, \
+            Client(local) as client:
         def kill_one(row):
             if not killed:
                 pid = next(iter(client.run(os.getpid).values()))
@@ -161,7 +163,8 @@ def test_a_killed_sweep_resumes_where_it_stopped(grid_run, tmp_path, cluster):
         time.sleep(0.02)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
-    os.killpg(process.pid, signal.SIGKILL)   # its local cluster's processes
+    with suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)   # its local cluster's processes, if alive
     finished = len(store.ResultStore(out, spec).done)
     assert 0 < finished < 20
     resumed, _, ran, _ = sweep.run_sweep(spec, out, address=cluster.scheduler_address,

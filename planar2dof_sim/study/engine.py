@@ -17,8 +17,9 @@ The engine every study runs on: Dask distributed, on a local cluster or an exist
 
 With no address (neither ``--address`` nor Dask's ``DASK_SCHEDULER_ADDRESS``) it starts a
 ``distributed.LocalCluster`` of one single-threaded worker process per core, scheduler
-and workers on 127.0.0.1 only and no dashboard; with one it connects to that scheduler and
-changes nothing there (its workers need planar2dof_sim importable). Tasks are submitted
+and workers on 127.0.0.1 only, the scheduler's HTTP routes on a free port of 127.0.0.1
+(:data:`HTTP_ADDRESS`; no dashboard, bokeh is not installed); with one it connects to
+that scheduler and changes nothing there (its workers need planar2dof_sim importable). Tasks are submitted
 with ``retries`` (a task that raises is run again) and a key of their own: a task lost with
 a killed worker is rescheduled by the scheduler, and results come back as they finish.
 """
@@ -32,6 +33,9 @@ from distributed import as_completed, Client, LocalCluster
 
 #: Times a failing task is run again (``Client.submit(retries=…)``).
 RETRIES = 3
+#: The local scheduler's HTTP server (health, metrics): loopback, a free port (a second
+#: cluster on the machine would otherwise meet the first one's 8787 and warn).
+HTTP_ADDRESS = '127.0.0.1:0'
 
 
 def scheduler_address(address=None):
@@ -54,7 +58,7 @@ def connect(address=None, workers=None):
             yield client
         return
     with LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
-                      processes=True, host='127.0.0.1', dashboard_address=None,
+                      processes=True, host='127.0.0.1', dashboard_address=HTTP_ADDRESS,
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client
 
