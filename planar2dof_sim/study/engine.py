@@ -19,9 +19,10 @@ With no address (neither ``--address`` nor Dask's ``DASK_SCHEDULER_ADDRESS``) it
 ``distributed.LocalCluster`` of one single-threaded worker process per core, scheduler
 and workers on 127.0.0.1 only, the scheduler's HTTP routes on a free port of 127.0.0.1
 (:data:`HTTP_ADDRESS`; no dashboard, bokeh is not installed); with one it connects to
-that scheduler and changes nothing there (its workers need planar2dof_sim importable). Tasks are submitted
-with ``retries`` (a task that raises is run again) and a key of their own: a task lost with
-a killed worker is rescheduled by the scheduler, and results come back as they finish.
+that scheduler and changes nothing there (its workers need planar2dof_sim importable).
+Tasks are submitted with ``retries`` (a task that raises is run again) and a key of their
+own: a task lost with a killed worker is rescheduled by the scheduler, and results come
+back as they finish.
 """
 
 from contextlib import contextmanager
