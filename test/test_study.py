@@ -173,6 +173,19 @@ def test_a_killed_sweep_resumes_where_it_stopped(grid_run, tmp_path, cluster):
     assert comparable(resumed) == comparable(table)
 
 
+def test_a_run_that_diverges_is_a_row_not_stable_with_its_failure(cluster, tmp_path):
+    """Prove RK4 past its stability limit gives a NaN row naming the failure, the other not."""
+    spec = study_spec.parse({'fixed': {'run_duration': 0.2}, 'options': {'integrator': 'RK4'},
+                             'parameters': {'integrator.max_step': {'grid': [1e-4, 1e-3]}}})
+    table, _, ran, _ = sweep.run_sweep(spec, tmp_path, address=cluster.scheduler_address,
+                                       progress=False)
+    fine, diverged = table.to_pylist()
+    assert ran == 2 and fine['integrator'] == diverged['integrator'] == 'RK4'
+    assert fine['stable'] and fine['failure'] == '' and fine['max_error_rad'] < 1e-3
+    assert not diverged['stable'] and np.isnan(diverged['max_error_rad'])
+    assert 'the state is not finite' in diverged['failure']
+
+
 @pytest.mark.parametrize('error, tail_effort, stable', [
     (0.05, 1.0, True), (0.15, 1.0, False), (0.05, 2.0, False), (float('nan'), 1.0, False)])
 def test_the_stable_flag_needs_bounded_error_and_no_effort_at_the_limit_at_the_end(
