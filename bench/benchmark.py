@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The performance benchmark: nine figures, each beside a reference measured in the same run.
+The performance benchmark: ten figures, each beside a reference measured in the same run.
 
 :usage: ``./scripts/benchmark.sh [--duration S]`` (set-up, MuJoCo, then this script)
 
@@ -44,6 +44,9 @@ The performance benchmark: nine figures, each beside a reference measured in the
    tolerances against the equivalent MuJoCo model (bench.mujoco_compliant) at the fastest
    integrator and timestep within 1e-5 rad of our tight-tolerance run; their agreement is
    printed too.
+10. Studies [s of wall time]: a Monte Carlo sweep of the 10 s maneuver (1000 samples) on the
+    Dask engine with one worker per core, against the same sweep of the MuJoCo model
+    through the same engine (bench.sweep_bench).
 
 Prints figures; never asserts on time (the machine is noisy: only the ratios of one run
 count). Loopback discovery only, ROS_DOMAIN_ID 200 … 219.
@@ -53,7 +56,7 @@ import argparse
 import statistics
 
 from bench import bench_core, chain_scaling, dds_pingpong, mujoco_compliant, mujoco_reference
-from bench import node_set_bench, recorder_throughput
+from bench import node_set_bench, recorder_throughput, sweep_bench
 import numpy as np
 from planar2dof_sim import assembly, closed_loop, params
 
@@ -262,16 +265,31 @@ def realtime_modes(values, table):
     table.note(f'recorded realtime CPU per node (% of one core, first calm run): {shares}')
 
 
+def studies(samples, table):
+    """Figure 10: the sweep of ``samples`` maneuvers on the engine, ours and MuJoCo's."""
+    figures = sweep_bench.measure(samples)
+    table.add(f'10. sweep of {samples} × 10 s maneuvers, {figures["workers"]} workers [s]',
+              f'{figures["ours"]:.1f}', f'{figures["mujoco"]:.1f} (MuJoCo, same engine)',
+              f'{figures["ours"] / figures["mujoco"]:.3f}',
+              f'≤ {sweep_bench.GOAL_RATIO:g}; ≤ {sweep_bench.GOAL_SECONDS:g} s')
+    for line in sweep_bench.lines(figures)[4:]:
+        table.note('sweep: ' + line.strip())
+
+
 def main():
     """Run every figure and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--duration', type=float, default=10.0,
                         help='simulated time of every run [s] (the paper: 10)')
+    parser.add_argument('--sweep-samples', type=int, default=1000,
+                        help='samples of the studies figure (10)')
     args = parser.parse_args()
     values = params.load(overrides={'run_duration': args.duration})
     table = Table()
     print('offline (one process, no DDS)', flush=True)
     offline(values, table)
+    print('studies (Dask engine, local cluster)', flush=True)
+    studies(args.sweep_samples, table)
     print('node set over DDS (separate processes)', flush=True)
     closed_loop_over_dds(values, table)
     print('URDF arms (one process, no DDS)', flush=True)
