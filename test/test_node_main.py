@@ -41,6 +41,8 @@ from planar2dof_sim import node_main
 
 
 class StandInNode:
+    publishers = ()  # nothing to wait for at exit (node_main.flush_publishers)
+
     def farewell(self):
         time.sleep(float(sys.argv[1]))
         return 'stand-in: done'

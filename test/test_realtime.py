@@ -97,7 +97,8 @@ def test_a_stalled_recorder_is_waited_for_and_loses_nothing(tmp_path, reliabilit
     assert all(code == 0 for code in codes.values()), (codes, plant_log[-2000:])
     assert 'no longer waiting for it' not in plant_log
     pairs = published_and_recorded(bag, logs)
-    assert all(published == recorded for published, recorded in pairs.values()), pairs
+    assert all(published == recorded for published, recorded in pairs.values()), {
+        topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
     assert sorted(joint_states(bag)) == list(range(4001))
     reliability('recorder stopped mid-run (realtime)', f'SIGSTOP for {stalled:g} s, then SIGCONT',
                 'the plant waited for it (at most 500 steps ahead); run completed, exit 0',
