@@ -39,6 +39,15 @@ RETRIES = 3
 HTTP_ADDRESS = '127.0.0.1:0'
 
 
+def add_arguments(parser):
+    """Add the engine's command-line options (``--address``, ``--workers``) to a parser."""
+    parser.add_argument('--address', metavar='ADDR',
+                        help='Dask scheduler to use (default: DASK_SCHEDULER_ADDRESS, else a '
+                             'local cluster)')
+    parser.add_argument('--workers', type=int, metavar='N',
+                        help='local cluster worker processes (default: one per core)')
+
+
 def scheduler_address(address=None):
     """Return the scheduler to use: ``address``, else Dask's configured one, else None."""
     return address or dask.config.get('scheduler-address', None)

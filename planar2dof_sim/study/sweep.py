@@ -104,11 +104,7 @@ def parse_arguments(argv):
     parser.add_argument('--out', metavar='DIR',
                         help='output folder (default: studies/<spec name>)')
     parser.add_argument('--csv', action='store_true', help='results.csv instead of Parquet')
-    parser.add_argument('--address', metavar='ADDR',
-                        help='Dask scheduler to use (default: DASK_SCHEDULER_ADDRESS, else a '
-                             'local cluster)')
-    parser.add_argument('--workers', type=int, metavar='N',
-                        help='local cluster worker processes (default: one per core)')
+    engine.add_arguments(parser)
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     return parser.parse_args(argv)
 

@@ -194,11 +194,7 @@ def parse_arguments(argv):
     parser.add_argument('--out', metavar='FILE',
                         help='ROS parameter file to write (default: <spec name>_params.yaml)')
     parser.add_argument('--trials', type=int, metavar='N', help="overrides the spec's trials")
-    parser.add_argument('--address', metavar='ADDR',
-                        help='Dask scheduler to use (default: DASK_SCHEDULER_ADDRESS, else a '
-                             'local cluster)')
-    parser.add_argument('--workers', type=int, metavar='N',
-                        help='local cluster worker processes (default: one per core)')
+    engine.add_arguments(parser)
     return parser.parse_args(argv)
 
 
