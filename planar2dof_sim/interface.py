@@ -37,10 +37,12 @@ from visualization_msgs.msg import MarkerArray
 from .lockstep import split_nanoseconds
 
 #: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends. A
-#: reliable writer drops what a subscriber has not acknowledged once its history is full:
-#: 1000 (1 s at 1 kHz) lets the recorder fall that far behind (a load test lost 10 messages
-#: in a row with 100).
-STREAM_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+#: reliable writer drops what a subscriber has not acknowledged once its history is full,
+#: and a sample the transport dropped is asked for again only after the writer's next
+#: heartbeat (Fast DDS: 3 s): 5000 (5 s at 1 kHz) keeps it that long (a load test lost 10
+#: messages in a row with 100; with 1000, a recorder stopped for 1.5 s lost 8 in a row of
+#: one topic, resent too late).
+STREAM_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
 #: Published once, kept for late joiners (the plan, the end-of-run flag).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

@@ -62,9 +62,10 @@ RESEND_PERIOD = 0.25
 WATCH_PERIOD = 0.05
 #: A paced plant below this share of its real-time factor target says so (WARN).
 BEHIND_SHARE = 0.9
-#: Steps a recorder may fall behind before the plant waits for it: half the history its
-#: reliable writers keep, so that none of them overwrites a message the recorder lacks.
-RECORDER_LAG = interface.STREAM_QOS.depth // 2
+#: Steps a recorder may fall behind before the plant waits for it: a tenth of the history
+#: its reliable writers keep, so that none of them overwrites a message the recorder lacks,
+#: also one the transport dropped and resends only at the next heartbeat.
+RECORDER_LAG = interface.STREAM_QOS.depth // 10
 #: Wall time a recorder that far behind may write nothing before the plant stops waiting
 #: for it (a dead one must not stall the run for good; a busy one catches up sooner) [s].
 RECORDER_TIMEOUT = 5.0
