@@ -34,6 +34,8 @@ so adapting gains little there, but a fixed sub-step diverges once stiffer dampe
 mode past RK4's stability limit.
 """
 
+from dataclasses import dataclass
+
 from numba import njit
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -229,6 +231,75 @@ def rk4_period(x, tau, dt, substeps, links, joints, work, out):
     return OK, 4 * substeps
 
 
+#: Codes of the compiled methods in :func:`integrate_period`: their index in
+#: :data:`~planar2dof_sim.integration_methods.COMPILED_METHODS`.
+METHOD_CODES = {name: code for code, name in enumerate(COMPILED_METHODS)}
+DOPRI5_CODE, RK4_CODE = METHOD_CODES['DOPRI5'], METHOD_CODES['RK4']
+#: Entries of the settings array of :func:`integrate_period`.
+SETTING_RTOL, SETTING_ATOL, SETTING_SUBSTEPS = 0, 1, 2
+SETTINGS_SIZE = 3
+#: Entries of the memory array :func:`integrate_period` carries from period to period: the
+#: next proposed step of the adaptive method [s] (0: none yet).
+MEMORY_STEP = 0
+MEMORY_SIZE = 1
+
+
+@dataclass
+class PeriodWorkspace:
+    """
+    What :func:`integrate_period` needs besides the state: settings, scratch and memory.
+
+    :ivar method: code of the compiled method (:data:`METHOD_CODES`)
+    :ivar settings: rtol, atol, RK4 sub-steps per period (:data:`SETTINGS_SIZE`,)
+    :ivar work: scratch rows, (:data:`WORK_ROWS`, n)
+    :ivar memory: carried from period to period (:data:`MEMORY_SIZE`,)
+    """
+
+    method: int
+    settings: np.ndarray
+    work: np.ndarray
+    memory: np.ndarray
+
+    @classmethod
+    def create(cls, method, state_size, rtol, atol, substeps):
+        """Return a fresh workspace for ``method`` (a compiled method's name)."""
+        settings = np.array([rtol, atol, substeps], dtype=float)
+        return cls(METHOD_CODES[method], settings, np.zeros((WORK_ROWS, state_size)),
+                   np.zeros(MEMORY_SIZE))
+
+
+#: Scratch rows of :func:`integrate_period`, enough for every compiled method.
+WORK_ROWS = max(DOPRI5_WORK_ROWS, RK4_WORK_ROWS)
+
+
+@njit(cache=True, error_model='numpy')
+def integrate_period(method, x, tau, t0, dt, settings, links, joints, work, memory, out):
+    """
+    Integrate over [t0, t0 + dt] with the compiled ``method``; write the end into ``out``.
+
+    The one entry point of the compiled methods, for :class:`PlantIntegrator` and for
+    compiled callers (the offline closed loop), so that both step the plant identically.
+
+    :param method: :data:`METHOD_CODES` entry
+    :param x: state at t0 (not modified)
+    :param tau: motor torques held over the period [N·m]
+    :param t0: start time [s]; :param dt: period [s]
+    :param settings: :data:`SETTINGS_SIZE` entries (rtol, atol, RK4 sub-steps)
+    :param work: (:data:`WORK_ROWS`, n) scratch array
+    :param memory: :data:`MEMORY_SIZE` entries carried from period to period (zeros for a
+        fresh start)
+    :param out: state at t0 + dt (normalised quaternions)
+    :return: (status, right-hand-side evaluations)
+    """
+    if method == DOPRI5_CODE:
+        status, h_next, nfev = dopri5_period(
+            x, tau, t0, dt, memory[MEMORY_STEP], settings[SETTING_RTOL],
+            settings[SETTING_ATOL], links, joints, work, out)
+        memory[MEMORY_STEP] = min(h_next, dt)
+        return status, nfev
+    return rk4_period(x, tau, dt, int(settings[SETTING_SUBSTEPS]), links, joints, work, out)
+
+
 class NonFiniteStateError(RuntimeError):
     """The integrated state became NaN or infinite; the model parameters are unphysical."""
 
@@ -263,9 +334,7 @@ class PlantIntegrator:
         self.max_step = float(max_step)
         self._next_step = None
         self.evaluations = 0
-        rows = DOPRI5_WORK_ROWS if method == 'DOPRI5' else RK4_WORK_ROWS
-        self._work = np.zeros((rows, chain.state_size))
-        self._substeps = {}
+        self._workspaces = {}
 
     def step(self, x, motor_torques, t0, dt):
         """
@@ -294,23 +363,30 @@ class PlantIntegrator:
         return self.chain.normalise(np.array(x_next))
 
     def _compiled_step(self, x, torques, t0, dt):
-        chain = self.chain
-        out = np.empty(chain.state_size)
-        if self.method == 'DOPRI5':
-            status, h_next, nfev = dopri5_period(
-                x, torques, float(t0), float(dt), self._next_step or 0.0, self.rtol,
-                self.atol, chain.link_parameters, chain.joint_parameters, self._work, out)
-            self._next_step = min(h_next, dt)
-        else:
-            substeps = self._substeps.get(dt)
-            if substeps is None:
-                substeps = self._substeps[dt] = fixed_substeps(dt, self.max_step)
-            status, nfev = rk4_period(x, torques, float(dt), substeps, chain.link_parameters,
-                                      chain.joint_parameters, self._work, out)
+        space = self.workspace(dt)
+        out = np.empty(self.chain.state_size)
+        status, nfev = integrate_period(
+            space.method, x, torques, float(t0), float(dt), space.settings,
+            self.chain.link_parameters, self.chain.joint_parameters, space.work, space.memory,
+            out)
         self.evaluations += nfev
         if status != OK:
             raise self._failure(t0, _MESSAGES[status])
         return out
+
+    def workspace(self, dt):
+        """
+        Return the :class:`PeriodWorkspace` of a compiled method for periods of ``dt`` [s].
+
+        One per period length (RK4's sub-step count depends on it), kept between steps so
+        that the adaptive step carries over.
+        """
+        space = self._workspaces.get(dt)
+        if space is None:
+            substeps = fixed_substeps(dt, self.max_step) if self.method == 'RK4' else 1
+            space = self._workspaces[dt] = PeriodWorkspace.create(
+                self.method, self.chain.state_size, self.rtol, self.atol, substeps)
+        return space
 
     @staticmethod
     def _failure(t0, message):
@@ -321,3 +397,4 @@ class PlantIntegrator:
     def reset(self):
         """Forget the step-size history (a new run starts with a fresh initial step)."""
         self._next_step = None
+        self._workspaces.clear()
