@@ -25,14 +25,17 @@ numba and scipy.
 #: scipy's solve_ivp methods (RK45 as the paper's ode45; Radau, BDF, LSODA stiff).
 SCIPY_METHODS = ('RK45', 'RK23', 'DOP853', 'Radau', 'BDF', 'LSODA')
 #: Methods integrating a whole period in one numba-compiled call.
-COMPILED_METHODS = ('DOPRI5', 'RK4')
+COMPILED_METHODS = ('DOPRI5', 'RK4', 'ROSW')
 #: Every method, scipy's first, then the compiled ones.
 METHODS = SCIPY_METHODS + COMPILED_METHODS
 #: Methods with a fixed sub-step (integrator.max_step).
 FIXED_STEP_METHODS = ('RK4',)
 
-#: Default method: adaptive Dormand–Prince 5(4), compiled.
+#: Default method: adaptive Dormand–Prince 5(4), compiled (the paper's ode45).
 DEFAULT_METHOD = 'DOPRI5'
+#: Default method of studies (thousands of offline runs): the Rosenbrock–W method, about
+#: a third of DOPRI5's time per period on the paper's maneuver at the same tolerances.
+DEFAULT_STUDY_METHOD = 'ROSW'
 #: Default relative and absolute tolerances of the adaptive methods.
 DEFAULT_RTOL = 1e-6
 DEFAULT_ATOL = 1e-9

@@ -294,7 +294,8 @@ SCHEMA = {spec.name: spec for spec in (
     ParamSpec('integrator.method', integration_methods.DEFAULT_METHOD, '',
               "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff) or "
               'a compiled one (DOPRI5: adaptive Dormand-Prince 5(4) with the rtol/atol of '
-              'RK45; RK4: classic Runge-Kutta, fixed sub-step integrator.max_step)',
+              'RK45; RK4: classic Runge-Kutta, fixed sub-step integrator.max_step; ROSW: '
+              'adaptive Rosenbrock-W ROS34PW2, implicit in the stiff modes, same rtol/atol)',
               choices=integration_methods.METHODS),
     ParamSpec('integrator.rtol', integration_methods.DEFAULT_RTOL, '',
               'relative tolerance of the integrator',

@@ -13,11 +13,12 @@
 # limitations under the License.
 
 """
-Tests of the plant integrators: the compiled DOPRI5 and RK4 against scipy and by hand.
+Tests of the plant integrators: the compiled DOPRI5, RK4 and ROSW against scipy and by hand.
 
 References are independent of the code under test: scipy's solve_ivp (RK45 with the same
-tolerances, DOP853 at tight tolerance) on the model's right-hand side, and a classic RK4
-written out here in numpy.
+tolerances, DOP853 at tight tolerance, Radau on a stiff model) on the model's right-hand
+side, a classic RK4 written out here in numpy, and the order conditions of Rosenbrock
+methods (Hairer & Wanner, Solving ODEs II, IV.7, Table 7.1) for ROSW's tableau.
 """
 
 import math
@@ -25,7 +26,7 @@ import subprocess
 import sys
 
 import numpy as np
-from planar2dof_sim import closed_loop, integration_methods, params
+from planar2dof_sim import closed_loop, integration_methods, integrator, params
 from planar2dof_sim.assembly import ModelParameters
 from planar2dof_sim.integrator import NonFiniteStateError, PlantIntegrator
 from planar2dof_sim.model.chain import SerialChain
@@ -92,6 +93,8 @@ def test_dopri5_takes_the_steps_of_scipy_rk45():
     ('DOPRI5', {'rtol': 1e-10, 'atol': 1e-13}, 1e-12),
     ('RK4', {'max_step': 1e-4}, 1e-6),
     ('RK4', {'max_step': 2.5e-5}, 4e-9),
+    ('ROSW', {'rtol': 1e-6, 'atol': 1e-9}, 1e-7),
+    ('ROSW', {'rtol': 1e-10, 'atol': 1e-13}, 1e-11),
 ])
 def test_compiled_period_matches_tight_scipy(method, options, bound):
     """
@@ -100,7 +103,7 @@ def test_compiled_period_matches_tight_scipy(method, options, bound):
     The start state carries random momenta, so the stiff tilt-damper transient (about
     −1.6e4 1/s) is fully excited; the bound is on the largest state difference (SI units,
     the dissipated-energy account [J] is the most sensitive) and shrinks with the tolerance
-    (DOPRI5) and the sub-step (RK4).
+    (DOPRI5, ROSW) and the sub-step (RK4).
     """
     chain = build()
     x = moving_state(chain)
@@ -156,7 +159,7 @@ def tight_maneuver():
     return maneuver('RK45', 0.4, **{'integrator.rtol': 1e-10, 'integrator.atol': 1e-13})
 
 
-@pytest.mark.parametrize('method', ['DOPRI5', 'RK4'])
+@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'ROSW'])
 def test_compiled_closed_loop_keeps_the_angle_bound(method, tight_maneuver):
     """
     Prove the compiled methods at their defaults keep the joint angles within 1e-5 rad.
@@ -171,7 +174,7 @@ def test_compiled_closed_loop_keeps_the_angle_bound(method, tight_maneuver):
     assert error < ANGLE_BOUND, error
 
 
-@pytest.mark.parametrize('method', ['DOPRI5', 'RK4'])
+@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'ROSW'])
 def test_compiled_methods_are_bit_reproducible(method):
     """Prove reruns with fresh integrators give bit-identical states, N = 3 links too."""
     for overrides in ({}, THREE_LINK_CHAIN):
@@ -203,7 +206,8 @@ THREE_LINK_CHAIN = {
 _SUBPROCESS = """
 import numpy as np
 from planar2dof_sim import closed_loop, params
-for method in ('DOPRI5', 'RK4'):
+from planar2dof_sim.integration_methods import COMPILED_METHODS
+for method in COMPILED_METHODS:
     values = params.load(overrides={'run_duration': 0.05, 'integrator.method': method})
     record = closed_loop.run(values)
     print(np.ascontiguousarray(record.q).tobytes().hex())
@@ -213,7 +217,7 @@ for method in ('DOPRI5', 'RK4'):
 def test_compiled_methods_are_bit_identical_across_processes():
     """Prove a fresh interpreter (its own compiled-code cache load) gives the same bits."""
     here = []
-    for method in ('DOPRI5', 'RK4'):
+    for method in integration_methods.COMPILED_METHODS:
         q = maneuver(method, 0.05)
         here.append(np.ascontiguousarray(q).tobytes().hex())
     result = subprocess.run([sys.executable, '-c', _SUBPROCESS], capture_output=True,
@@ -221,7 +225,7 @@ def test_compiled_methods_are_bit_identical_across_processes():
     assert result.stdout.split() == here
 
 
-@pytest.mark.parametrize('method', ['DOPRI5', 'RK4'])
+@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'ROSW'])
 def test_non_finite_state_raises(method):
     """Prove a NaN in the state stops a compiled step with NonFiniteStateError."""
     chain = build()
@@ -232,7 +236,7 @@ def test_non_finite_state_raises(method):
             PlantIntegrator(chain, method).step(x, [0.0, 0.0], 0.0, DT)
 
 
-@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'RK45'])
+@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'ROSW', 'RK45'])
 def test_absurd_parameters_raise_non_finite(method):
     """Prove gravity = 1e300 m/s² (the fault test's absurd model) raises, not returns NaN."""
     chain = build({'gravity': 1e300})
@@ -272,3 +276,111 @@ def test_plant_integrator_refuses_unknown_method():
     """Prove the constructor names integrator.method and lists the methods."""
     with pytest.raises(ValueError, match=r"integrator\.method = 'Euler' .*DOPRI5"):
         PlantIntegrator(build(), 'Euler')
+
+
+@pytest.mark.parametrize('weights, order', [('b', 3), ('b_embedded', 2)])
+def test_rosw_tableau_meets_the_rosenbrock_order_conditions(weights, order):
+    """
+    Prove ROSW's coefficients satisfy the order conditions of a Rosenbrock method.
+
+    Hairer & Wanner IV.7 Table 7.1, with β_ij = α_ij + γ_ij, α_i = Σ_j α_ij, β'_i = Σ_{j<i}
+    β_ij and γ the diagonal: order 1 Σ b_i = 1; order 2 Σ b_i β'_i = 1/2 − γ; order 3
+    Σ b_i α_i² = 1/3 and Σ b_i β_ik β'_k = 1/6 − γ + γ². The solution is third order, its
+    embedded companion second. The tableau is read back from the transformed one the code
+    uses (u = Γ k), so a slip in either form fails here.
+    """
+    gamma_inverse = np.diag(1.0 / np.diag(integrator._ROSW_GAMMA_MATRIX)) - integrator.ROSW_C
+    gamma_matrix = np.linalg.inv(gamma_inverse)
+    alpha = integrator.ROSW_A @ gamma_matrix
+    b = (integrator.ROSW_M if weights == 'b' else integrator.ROSW_M_EMBEDDED) @ gamma_matrix
+    gamma = gamma_matrix[0, 0]
+    assert np.allclose(np.diag(gamma_matrix), gamma)
+    beta = np.tril(alpha + gamma_matrix, -1)
+    beta_sums = beta.sum(axis=1)
+    alpha_sums = alpha.sum(axis=1)
+    conditions = [(b.sum(), 1.0), (b @ beta_sums, 0.5 - gamma)]
+    if order == 3:
+        conditions += [(b @ alpha_sums ** 2, 1.0 / 3.0),
+                       (b @ beta @ beta_sums, 1.0 / 6.0 - gamma + gamma ** 2)]
+    for value, expected in conditions:
+        assert value == pytest.approx(expected, abs=1e-14)
+    if order == 2:
+        # Second order only: the embedded weights miss a third-order condition.
+        assert abs(b @ alpha_sums ** 2 - 1.0 / 3.0) > 1e-3
+
+
+def test_rosw_local_error_is_fourth_order_in_the_step():
+    """
+    Prove one ROSW step of h has a local error ∝ h⁴ (third-order method) on the chain.
+
+    Loose tolerances make each period of length h a single accepted step; against scipy's
+    DOP853 at rtol 1e-12, halving h divides the error by about 2⁴ = 16. The steps are
+    short against the stiff tilt mode (h·|λ| ≤ 0.3), where the classical order holds.
+    """
+    chain = build()
+    x = moving_state(chain)
+    torques = np.array([0.2, -0.05])
+    errors = []
+    for h in (2e-5, 1e-5):
+        solution = solve_ivp(lambda _t, y: chain.derivative(y, torques), (0.0, h), x,
+                             method='DOP853', **TIGHT)
+        expected = chain.normalise(solution.y[:, -1].copy())
+        plant = PlantIntegrator(chain, 'ROSW', rtol=1.0, atol=1.0)
+        plant.workspace(h).memory[integrator.MEMORY_STEP] = h
+        errors.append(np.max(np.abs(plant.step(x, torques, 0.0, h) - expected)))
+        assert plant.evaluations == 4 + chain.state_size, 'one step and one Jacobian'
+    assert 12.0 < errors[0] / errors[1] < 20.0, errors
+
+
+def test_rosw_takes_a_stiff_damper_in_one_step_per_period():
+    """
+    Prove ROSW is what it is for: a joint-1 tilt damper 100× Table 2's (|λ| ≈ 1.6e6 1/s).
+
+    Under slowly changing torques (what a controller sends), DOPRI5 is held at its
+    stability limit (steps of about 0.3 µs, thousands of right-hand sides per 1 ms period);
+    ROSW, once the start transient has decayed, takes one or two steps per period (four
+    right-hand sides each, its accuracy sets the count, not the damper; a Jacobian every
+    10 periods), and its joint angles stay within 1e-5 rad of scipy's
+    Radau at rtol 1e-12 (about 1e-6 rad on joint 2, whose tilt spring is barely damped
+    here: the default rtol 1e-6 per step, summed over 200 steps).
+    """
+    chain = build({'joint.c_tilt': [2000.0, 0.01]})
+    x0 = chain.initial_state([math.pi / 6, math.pi / 6])
+    periods = 200
+    torques = [np.array([0.2 * math.sin(0.01 * k), 0.02]) for k in range(periods)]
+    y = x0.copy()
+    for k, tau in enumerate(torques):
+        solution = solve_ivp(lambda _t, state: chain.derivative(state, tau),
+                             (k * DT, (k + 1) * DT), y, method='Radau', **TIGHT)
+        y = chain.normalise(solution.y[:, -1].copy())
+    counts = {}
+    for method in ('ROSW', 'DOPRI5'):
+        plant = PlantIntegrator(chain, method)
+        x = x0.copy()
+        for k, tau in enumerate(torques):
+            if k == periods // 2:
+                settled = plant.evaluations
+            x = plant.step(x, tau, k * DT, DT)
+        counts[method] = (plant.evaluations - settled) / (periods - periods // 2)
+        if method == 'ROSW':
+            angle_error = np.abs(chain.joint_angles(x)[0] - chain.joint_angles(y)[0])
+            assert np.max(angle_error) < ANGLE_BOUND, angle_error
+    assert counts['ROSW'] < 12 and counts['DOPRI5'] > 1000, counts
+
+
+def test_rosw_renews_a_stale_jacobian():
+    """
+    Prove ROSW recomputes its Jacobian once it is older than its lifetime, not before.
+
+    Counted in right-hand sides: a Jacobian costs one per state entry.
+    """
+    chain = build()
+    plant = PlantIntegrator(chain, 'ROSW')
+    x = chain.initial_state([0.3, 0.2])
+    lifetime_periods = round(integrator.ROSW_JACOBIAN_LIFETIME / DT)
+    renewals = 0
+    for k in range(3 * lifetime_periods):
+        before = plant.evaluations
+        x = plant.step(x, [0.0, 0.0], k * DT, DT)
+        renewals += plant.evaluations - before >= chain.state_size
+    assert renewals == 3

@@ -79,7 +79,7 @@ def test_a_sweep_of_20_samples_gives_every_row_of_the_closed_loop(grid_run):
     for row in (rows[0], rows[13]):
         values = params.load(overrides={
             'run_duration': 1.0, 'pid.kp': [row['pid.kp[0]'], 0.4],
-            'pid.kd': [0.07, row['pid.kd[1]']]})
+            'pid.kd': [0.07, row['pid.kd[1]']], 'integrator.method': row['integrator']})
         record = closed_loop.run(values)
         error = record.q_des - record.q
         for j in range(2):
@@ -288,6 +288,18 @@ def test_a_bad_study_option_is_refused(extra, message):
     with pytest.raises(study_spec.SpecError) as caught:
         study_spec.parse(dict(GRID, **extra))
     assert message in str(caught.value) and '\n' not in str(caught.value)
+
+
+@pytest.mark.parametrize('extra, method', [
+    ({}, 'ROSW'),
+    ({'fixed': {'integrator.method': 'DOPRI5'}}, 'DOPRI5'),
+    ({'fixed': {'integrator.method': 'DOPRI5'}, 'options': {'integrator': 'RK4'}}, 'RK4'),
+])
+def test_the_integrator_is_rosw_unless_the_spec_names_one(extra, method):
+    """Prove a study runs ROSW by default, and a method in fixed or options is kept."""
+    spec = study_spec.parse(dict(GRID, **extra))
+    assert spec.integrator == method
+    assert {s.values['integrator.method'] for s in sampling.samples(spec)} == {method}
 
 
 def test_the_executable_refuses_a_bad_spec_before_anything_runs(tmp_path, capsys):

@@ -27,7 +27,7 @@ A study's spec (YAML): what to sample, how many, with which options; checked in 
       joint.k_xy[0]: {uniform: {low: 800.0, high: 1200.0}}
       link.mass[1]: {normal: {mean: 0.1, std: 0.01}}        # truncated to the schema range
       joint.k_z[0]: {latin-hypercube: {low: 4000.0, high: 6000.0}}
-    options: {command_delay: 0, integrator: DOPRI5}          # per sample
+    options: {command_delay: 0, integrator: ROSW}            # per sample
     heatmap: {x: 'pid.kp[0]', y: 'pid.kp[1]', metric: max_error_rad}
 
 The grid axes form a Cartesian product (in the order given); each grid point gets
@@ -47,7 +47,7 @@ import yaml
 
 from . import columns
 from .. import params
-from ..integration_methods import METHODS
+from ..integration_methods import DEFAULT_STUDY_METHOD, METHODS
 
 #: The spec's top-level keys.
 TOP_KEYS = ('name', 'seed', 'count', 'fixed', 'parameters', 'options', 'heatmap')
@@ -59,8 +59,9 @@ DISTRIBUTIONS = {'grid': ('low', 'high', 'num'), 'uniform': ('low', 'high'),
 OPTIONAL_ARGUMENTS = {'normal': ('low', 'high')}
 #: Distributions drawn independently per sample (the others: grid, the hypercube design).
 RANDOM = ('uniform', 'normal')
-#: The per-sample options and their defaults.
-OPTION_DEFAULTS = {'command_delay': 0, 'integrator': params.SCHEMA['integrator.method'].default}
+#: The per-sample options and their defaults. The integrator's is the studies' method
+#: (ROSW, a third of DOPRI5's time at the same tolerances), unless ``fixed`` names one.
+OPTION_DEFAULTS = {'command_delay': 0, 'integrator': DEFAULT_STUDY_METHOD}
 KEY = re.compile(r'([a-z_][a-z0-9_.]*)(?:\[([0-9]+)\])?')
 
 
@@ -269,8 +270,10 @@ def _base(fixed):
         raise SpecError(f'fixed: {error}') from None
 
 
-def _options(given):
+def _options(given, fixed):
     options = dict(OPTION_DEFAULTS)
+    if 'integrator.method' in fixed:
+        options['integrator'] = fixed['integrator.method']
     for name, value in mapping('options', given).items():
         if name not in OPTION_DEFAULTS:
             raise SpecError(f'options: unknown option {name!r}; accepted: '
@@ -328,7 +331,7 @@ def parse(tree):
                         'give count 1 or a uniform, normal or latin-hypercube axis')
     if len(set(keys)) != len(keys):
         raise SpecError('parameters: an entry is named twice (e.g. by two spellings)')
-    options = _options(tree.get('options', {}))
+    options = _options(tree.get('options', {}), tree.get('fixed', {}))
     name = str(tree.get('name', 'study'))
     if not re.fullmatch(r'[A-Za-z0-9_.-]+', name):
         raise SpecError(f'name = {name!r} must be letters, digits, _ . or -')
