@@ -41,7 +41,7 @@ from planar2dof_sim.model.chain import chain_derivative
 from scipy.integrate import solve_ivp
 
 ANGLE_BOUND = 1e-5  # rad: the accuracy a method must keep to count as a candidate
-DEFAULT_METHODS = 'DOPRI5,RK4,RK4@1.25e-4,RK4@5e-5,RK45,DOP853,LSODA'
+DEFAULT_METHODS = 'DOPRI5,ROSW,RK4,RK4@1.25e-4,RK4@5e-5,RK45,DOP853,LSODA'
 
 
 @njit

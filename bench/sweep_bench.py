@@ -26,7 +26,8 @@ parameters built into bench.mujoco_reference's model and run under the same PID 
 through the same engine (:func:`planar2dof_sim.study.engine.run_all`) on the same cores,
 cluster start and shut-down included. Both wall times are printed with their ratio against
 the goals (≤ 60 s, ≤ 0.1× MuJoCo), beside what bounds them: one maneuver alone in this
-process for each model, the part of ours spent inside the compiled integrator, and the
+process for each model, the part of ours spent in plant steps (``PlantIntegrator.step``
+from Python), the accuracy of ours against the tight reference run, and the
 engine's own start-up and per-task overhead (bench.engine_overhead). The two models' max
 tracking errors are compared sample by sample (they agree to about 1e-5 rad).
 """
@@ -38,7 +39,7 @@ import time
 
 from bench import bench_core, engine_overhead, mujoco_reference
 import numpy as np
-from planar2dof_sim import assembly
+from planar2dof_sim import assembly, params
 from planar2dof_sim.study import engine, sampling, spec as study_spec, sweep
 import yaml
 
@@ -71,11 +72,14 @@ def measure(samples=1000, workers=2, out=None):
     :param out: folder of our sweep's table and pictures (None: a temporary one)
     """
     spec = monte_carlo_spec(samples)
-    values = spec.base
-    figures = {'samples': samples, 'workers': workers}
+    values = params.validate(dict(spec.base, **{'integrator.method': spec.integrator}))
+    figures = {'samples': samples, 'workers': workers, 'method': spec.integrator}
     overhead = engine_overhead.measure('dask', workers)
     figures['engine'] = engine_overhead.describe('dask', overhead, workers)
-    figures['ours_alone'], _ = bench_core.flexible_maneuver(values)
+    figures['ours_alone'], q = bench_core.flexible_maneuver(values)
+    _, q_reference = bench_core.flexible_maneuver(bench_core.reference_values(values,
+                                                                              'compiled'))
+    figures['ours_accuracy'] = float(np.max(np.abs(q - q_reference)))
     step_us, _ = bench_core.step_microseconds(values)
     figures['ours_integrator'] = step_us * 1e-6 * assembly.step_count(values)
     mujoco_sample(sampling.samples(monte_carlo_spec(1))[0])   # MuJoCo's import and first run
@@ -119,8 +123,10 @@ def lines(figures):
         f'  per sample on a worker (median): ours {figures["ours_sample_median"]:.3f} s, '
         f'MuJoCo {figures["mujoco_sample_median"]:.3f} s',
         f'  one maneuver alone in this process: ours {figures["ours_alone"]:.3f} s (of it '
-        f'{figures["ours_integrator"]:.3f} s inside the compiled integrator), MuJoCo '
+        f'{figures["ours_integrator"]:.3f} s in plant steps), MuJoCo '
         f'{figures["mujoco_alone"]:.3f} s',
+        f'  ours integrates with {figures["method"]}: max |Δθ| {figures["ours_accuracy"]:.1e} '
+        f'rad against the tight run (DOPRI5, rtol 1e-11; bound {bench_core.ANGLE_BOUND:g})',
         f'  {figures["engine"]}',
         f'  stable runs: {figures["stable"]} of {n}; max |Δ max error| ours vs MuJoCo over the '
         f'samples: {figures["error_difference"]:.1e} rad',
