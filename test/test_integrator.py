@@ -26,9 +26,10 @@ import subprocess
 import sys
 
 import numpy as np
-from planar2dof_sim import closed_loop, integration_methods, integrator, params
+from planar2dof_sim import closed_loop, integration_methods, params
 from planar2dof_sim.assembly import ModelParameters
-from planar2dof_sim.integrator import NonFiniteStateError, PlantIntegrator
+from planar2dof_sim.integrator import (NonFiniteStateError, PlantIntegrator, rosenbrock,
+                                       step_control)
 from planar2dof_sim.model.chain import SerialChain
 from planar2dof_sim.params import ParameterError
 import pytest
@@ -289,10 +290,10 @@ def test_rosw_tableau_meets_the_rosenbrock_order_conditions(weights, order):
     embedded companion second. The tableau is read back from the transformed one the code
     uses (u = Γ k), so a slip in either form fails here.
     """
-    gamma_inverse = np.diag(1.0 / np.diag(integrator._ROSW_GAMMA_MATRIX)) - integrator.ROSW_C
+    gamma_inverse = np.eye(4) / rosenbrock.ROSW_GAMMA - rosenbrock.ROSW_C
     gamma_matrix = np.linalg.inv(gamma_inverse)
-    alpha = integrator.ROSW_A @ gamma_matrix
-    b = (integrator.ROSW_M if weights == 'b' else integrator.ROSW_M_EMBEDDED) @ gamma_matrix
+    alpha = rosenbrock.ROSW_A @ gamma_matrix
+    b = (rosenbrock.ROSW_M if weights == 'b' else rosenbrock.ROSW_M_EMBEDDED) @ gamma_matrix
     gamma = gamma_matrix[0, 0]
     assert np.allclose(np.diag(gamma_matrix), gamma)
     beta = np.tril(alpha + gamma_matrix, -1)
@@ -326,7 +327,7 @@ def test_rosw_local_error_is_fourth_order_in_the_step():
                              method='DOP853', **TIGHT)
         expected = chain.normalise(solution.y[:, -1].copy())
         plant = PlantIntegrator(chain, 'ROSW', rtol=1.0, atol=1.0)
-        plant.workspace(h).memory[integrator.MEMORY_STEP] = h
+        plant.workspace(h).memory[step_control.MEMORY_STEP] = h
         errors.append(np.max(np.abs(plant.step(x, torques, 0.0, h) - expected)))
         assert plant.evaluations == 4 + chain.state_size, 'one step and one Jacobian'
     assert 12.0 < errors[0] / errors[1] < 20.0, errors
@@ -377,7 +378,7 @@ def test_rosw_renews_a_stale_jacobian():
     chain = build()
     plant = PlantIntegrator(chain, 'ROSW')
     x = chain.initial_state([0.3, 0.2])
-    lifetime_periods = round(integrator.ROSW_JACOBIAN_LIFETIME / DT)
+    lifetime_periods = round(rosenbrock.ROSW_JACOBIAN_LIFETIME / DT)
     renewals = 0
     for k in range(3 * lifetime_periods):
         before = plant.evaluations
