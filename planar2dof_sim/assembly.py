@@ -32,6 +32,7 @@ from .description.compliant_chain import compliant_chain
 from .description.urdf_reader import read_urdf, read_urdf_file, UrdfError
 from .integrator import PlantIntegrator
 from .model.chain import SerialChain
+from .model.names import numbered_names
 from .trajectory import JointTrajectory
 from .urdf import urdf_text
 
@@ -115,7 +116,7 @@ def joint_names(values):
     description = arm_description(values)
     if description is not None:
         return list(description.joint_names)
-    return [f'joint{i + 1}' for i in range(len(values['trajectory.start']))]
+    return numbered_names('joint', len(values['trajectory.start']))
 
 
 def build_chain(values, description=None):

@@ -35,6 +35,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from .lockstep import split_nanoseconds
+from .model.names import numbered_names
 
 #: Lockstep messages must all arrive: reliable, and deep enough for a burst of re-sends. A
 #: reliable writer drops what a subscriber has not acknowledged once its history is full,
@@ -136,8 +137,8 @@ def reaction_topic(joint_name):
 
 
 def joint_names(n_joints):
-    """Return the joint names joint1 … jointN."""
-    return [f'joint{i + 1}' for i in range(n_joints)]
+    """Return the joint names joint1 … jointN (the paper's arm's)."""
+    return numbered_names('joint', n_joints)
 
 
 def all_topics(joints):

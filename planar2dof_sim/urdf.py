@@ -26,6 +26,7 @@ import sys
 import xml.etree.ElementTree as ElementTree
 
 from . import params
+from .model.names import numbered_names
 from .model.rigid_link import cylinder_principal_moments
 
 
@@ -69,9 +70,9 @@ def urdf_text(values=None):
     robot = ElementTree.Element('robot', name='planar2dof')
     ElementTree.SubElement(robot, 'link', name='world')
     parent, offset = 'world', 0.0
-    names = [f'joint{i + 1}' for i in range(len(values['link.mass']))]
-    for i, joint_name in enumerate(names):
-        link_name = f'link{i + 1}'
+    count = len(values['link.mass'])
+    for i, (joint_name, link_name) in enumerate(zip(numbered_names('joint', count),
+                                                    numbered_names('link', count))):
         _link(robot, link_name, values['link.mass'][i], values['link.length'][i],
               values['link.radius'][i])
         joint = ElementTree.SubElement(robot, 'joint', name=joint_name, type='revolute')

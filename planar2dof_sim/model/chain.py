@@ -41,6 +41,7 @@ from . import quaternion
 from .elements import add, torque_of, ZERO3
 from .joint import (child_axis, FlexibleJoint, joint_angle, joint_interaction,
                     JOINT_PARAMETERS, joint_spring_energy, tilt_angles)
+from .names import numbered_names
 from .rigid_link import (body_port, DISTAL_PORT, Ground, ground_port, link_kinetic_energy,
                          LINK_PARAMETERS, link_potential_energy, link_rate, link_state,
                          PROXIMAL_PORT, RigidLink, STATE_SIZE)
@@ -259,9 +260,11 @@ class SerialChain:
     def from_parameters(cls, model):
         """Build the chain from a :class:`~planar2dof_sim.assembly.ModelParameters`."""
         gravity_w = np.array([0.0, 0.0, -model.gravity])
-        links = [RigidLink.cylinder(f'link{i + 1}', model.mass[i], model.length[i],
+        link_names = numbered_names('link', model.n_links)
+        joint_names = numbered_names('joint', model.n_links)
+        links = [RigidLink.cylinder(link_names[i], model.mass[i], model.length[i],
                                     model.radius[i], gravity_w) for i in range(model.n_links)]
-        joints = [FlexibleJoint(f'joint{i + 1}',
+        joints = [FlexibleJoint(joint_names[i],
                                 (model.k_xy[i], model.k_xy[i], model.k_z[i]),
                                 (model.c_xy[i], model.c_xy[i], model.c_z[i]),
                                 (model.k_tilt[i], model.k_tilt[i]),
