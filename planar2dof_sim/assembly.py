@@ -124,11 +124,13 @@ def build_chain(values, description=None):
     Return the :class:`~planar2dof_sim.model.chain.SerialChain` of the run.
 
     :param values: validated flat parameters
-    :param description: the run's :func:`arm_description` if already read (None: read it)
+    :param description: the run's :func:`arm_description` if already read (None: read it);
+        the paper's arm is built from its parameters whatever is given (the description of
+        its URDF, :func:`robot_description`'s, is ignored)
     """
-    description = description or arm_description(values)
-    if description is None:
+    if not params.urdf_arm(values):
         return SerialChain.from_parameters(ModelParameters.from_values(values))
+    description = description or arm_description(values)
     path = values['compliance_file']
     compliance = (read_compliance_file(path, description.joint_names) if path
                   else read_compliance('', description.joint_names))
@@ -175,7 +177,8 @@ def build_plant(values, description=None):
     """
     Return (chain, integrator, initial state) for the parameters.
 
-    :param description: the run's :func:`arm_description` if already read (None: read it)
+    :param description: the run's :func:`arm_description` if already read (None: read it;
+        ignored for the paper's arm, see :func:`build_chain`)
     """
     chain = build_chain(values, description)
     integrator = PlantIntegrator(chain, values['integrator.method'],

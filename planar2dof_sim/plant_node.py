@@ -86,8 +86,7 @@ class Plant(Node):
         own = NodeParameters(self, params.NODE_PARAMETERS['plant']).values
         self.values = run_values(self, own, args)
         self.urdf, description = assembly.robot_description(self.values)
-        self.chain, self.integrator, self.state = assembly.build_plant(
-            self.values, description if params.urdf_arm(self.values) else None)
+        self.chain, self.integrator, self.state = assembly.build_plant(self.values, description)
         self.joint_names = [joint.name for joint in self.chain.joints]
         self.dt = self.values['control_period']
         self.n_steps = assembly.step_count(self.values)
