@@ -369,19 +369,33 @@ def test_rosw_takes_a_stiff_damper_in_one_step_per_period():
     assert counts['ROSW'] < 12 and counts['DOPRI5'] > 1000, counts
 
 
+def count_renewals(chain, plant, x, torques, first, periods):
+    """Step ``periods`` periods from period ``first``; return (Jacobians made, end state)."""
+    renewals = 0
+    for k in range(first, first + periods):
+        before = plant.evaluations
+        x = plant.step(x, torques, k * DT, DT)
+        renewals += plant.evaluations - before >= chain.state_size
+    return renewals, x
+
+
 def test_rosw_renews_a_stale_jacobian():
     """
-    Prove ROSW recomputes its Jacobian once it is older than its lifetime, not before.
+    Prove ROSW renews its Jacobian once it is older than its lifetime or has turned too far.
 
-    Counted in right-hand sides: a Jacobian costs one per state entry.
+    Counted in right-hand sides (a Jacobian costs one per state entry): at rest, once per
+    lifetime; with link 2 spun up to about 30 rad/s by a steady 0.05 N·m, about once per
+    ROSW_JACOBIAN_TURN of its turn, many times per lifetime.
     """
     chain = build()
     plant = PlantIntegrator(chain, 'ROSW')
-    x = chain.initial_state([0.3, 0.2])
-    lifetime_periods = round(rosenbrock.ROSW_JACOBIAN_LIFETIME / DT)
-    renewals = 0
-    for k in range(3 * lifetime_periods):
-        before = plant.evaluations
-        x = plant.step(x, [0.0, 0.0], k * DT, DT)
-        renewals += plant.evaluations - before >= chain.state_size
-    assert renewals == 3
+    lifetime = round(rosenbrock.ROSW_JACOBIAN_LIFETIME / DT)
+    at_rest, _ = count_renewals(chain, plant, chain.initial_state([0.3, 0.2]),
+                                np.zeros(2), 0, 3 * lifetime)
+    assert at_rest == 3
+    torques = np.full(2, 0.05)
+    _, x = count_renewals(chain, plant, chain.initial_state([0.3, 0.2]), torques, 0, 1500)
+    rate = abs(sum(chain.joint_angles(x)[1]))  # link 2 about the world z axis [rad/s]
+    spinning, _ = count_renewals(chain, plant, x, torques, 1500, lifetime)
+    turns = rate * lifetime * DT / rosenbrock.ROSW_JACOBIAN_TURN
+    assert rate > 20.0 and 0.5 * turns <= spinning <= 2.0 * turns + 1, (rate, spinning, turns)

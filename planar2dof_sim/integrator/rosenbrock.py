@@ -28,6 +28,7 @@ from .step_control import (initial_step, MEMORY_FACTOR_STEP, MEMORY_HAS_JACOBIAN
                            MEMORY_JACOBIAN_TIME, MEMORY_STEP, MIN_FACTOR, NOT_FINITE, OK,
                            SAFETY, STEP_TOO_SMALL)
 from ..model.chain import chain_derivative, normalise_quaternions
+from ..model.rigid_link import STATE_SIZE
 
 # The same for the Rosenbrock–W pair: its error estimate is O(h³).
 ROSW_MAX_FACTOR, ROSW_EXPONENT = 5.0, -1.0 / 3.0
@@ -60,13 +61,30 @@ ROSW_C = np.diag(1.0 / np.diag(_ROSW_GAMMA_MATRIX)) - _GAMMA_INVERSE
 ROSW_M = _ROSW_B @ _GAMMA_INVERSE
 ROSW_M_EMBEDDED = _ROSW_B_EMBEDDED @ _GAMMA_INVERSE
 ROSW_STAGES = 4
-#: Lifetime of a ROSW Jacobian [s of simulated time]: the stiff directions turn with the
-#: links, a few degrees in this time at the paper's joint rates; a rejected step renews it
-#: at once.
+#: A ROSW Jacobian is renewed once it is this old [s of simulated time], or once a link has
+#: turned by :data:`ROSW_JACOBIAN_TURN` [rad] since: the stiff tilt directions turn with
+#: the links, and a Jacobian that has lost them keeps the method stable only with shorter
+#: steps (joint 2 spinning at 40 rad/s: 0.08 ms steps on age alone, about 0.3 ms with the
+#: turn, 16 right-hand sides per period against DOPRI5's 43). A rejected step renews it at
+#: once.
 ROSW_JACOBIAN_LIFETIME = 0.05
+ROSW_JACOBIAN_TURN = 0.2
 #: Rows of the work array of :func:`rosw_period` besides its two n×n matrices: four stages,
-#: the stage argument, f at the step start and y_new.
-ROSW_VECTOR_ROWS = ROSW_STAGES + 3
+#: the stage argument, f at the step start, y_new and the state of the Jacobian.
+ROSW_VECTOR_ROWS = ROSW_STAGES + 4
+
+
+@njit(cache=True, error_model='numpy')
+def _largest_turn(y, y_then, n_links):
+    """Return the largest rotation of a link between states ``y_then`` and ``y`` [rad]."""
+    largest = 0.0
+    for i in range(n_links):
+        start = STATE_SIZE * i + 3
+        dot = 0.0
+        for k in range(4):
+            dot += y[start + k] * y_then[start + k]
+        largest = max(largest, 2.0 * math.acos(min(abs(dot), 1.0)))
+    return largest
 
 
 def rosw_work_rows(state_size):
@@ -114,7 +132,8 @@ def rosw_period(x, tau, t0, dt, rtol, atol, links, joints, work, memory, out):
     Integrate over [t0, t0 + dt] with the adaptive Rosenbrock–W method ROS34PW2.
 
     The Jacobian (forward differences, n right-hand sides) is kept for
-    :data:`ROSW_JACOBIAN_LIFETIME` and renewed after a rejected step; the iteration matrix
+    :data:`ROSW_JACOBIAN_LIFETIME` or until a link has turned by :data:`ROSW_JACOBIAN_TURN`,
+    and renewed after a rejected step; the iteration matrix
     (I/(hγ) − J)⁻¹ is kept while the step size is unchanged, which is the whole period
     whenever one step covers it. Error norm and tolerances as in :func:`dopri5_period`
     (scipy's RMS norm); step factor 0.9·err^(−1/3) in [0.2, 5], no growth right after a
@@ -133,7 +152,8 @@ def rosw_period(x, tau, t0, dt, rtol, atol, links, joints, work, memory, out):
     """
     n = x.size
     stages = work[:ROSW_STAGES]
-    arg, f0, y_new = work[ROSW_STAGES], work[ROSW_STAGES + 1], work[ROSW_STAGES + 2]
+    arg, f0, y_new, y_jacobian = (work[ROSW_STAGES], work[ROSW_STAGES + 1],
+                                  work[ROSW_STAGES + 2], work[ROSW_STAGES + 3])
     jacobian = work[ROSW_VECTOR_ROWS:ROSW_VECTOR_ROWS + n]
     inverse = work[ROSW_VECTOR_ROWS + n:ROSW_VECTOR_ROWS + 2 * n]
     for i in range(n):
@@ -159,10 +179,13 @@ def rosw_period(x, tau, t0, dt, rtol, atol, links, joints, work, memory, out):
             h = (dt - t) / steps_left
             t_new = dt if steps_left == 1 else t + h
             stale = memory[MEMORY_HAS_JACOBIAN] == 0.0 or not (
-                0.0 <= t0 + t - memory[MEMORY_JACOBIAN_TIME] < ROSW_JACOBIAN_LIFETIME)
+                0.0 <= t0 + t - memory[MEMORY_JACOBIAN_TIME] < ROSW_JACOBIAN_LIFETIME) or (
+                _largest_turn(y, y_jacobian, joints.shape[0]) > ROSW_JACOBIAN_TURN)
             if stale or (rejected and not fresh):
                 _jacobian(y, f0, tau, links, joints, arg, y_new, jacobian)
                 nfev += n
+                for i in range(n):
+                    y_jacobian[i] = y[i]
                 memory[MEMORY_HAS_JACOBIAN] = 1.0
                 memory[MEMORY_JACOBIAN_TIME] = t0 + t
                 memory[MEMORY_FACTOR_STEP] = 0.0
