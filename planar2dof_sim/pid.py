@@ -48,6 +48,9 @@ computed, so ``I[k]`` contains ``e[0] … e[k-1]`` and the output at step *k* de
 
 With ``ki = 0`` the integral term is held whatever the strategy.
 
+The arithmetic is one numba-compiled kernel, :func:`planar2dof_sim.pid_law.pid_update`,
+which :class:`PidController` calls and the compiled closed loop calls in its place.
+
 No ROS import: the ranges in :data:`GAIN_FIELDS`, the parameter schema's, are the single
 source for both :meth:`PidGains.validate` and the ROS parameter descriptors.
 """
@@ -56,6 +59,9 @@ from dataclasses import dataclass, KW_ONLY, replace
 import math
 from types import MappingProxyType
 
+import numpy as np
+
+from . import pid_law
 from .params import ParamSpec, SCHEMA
 
 ANTI_WINDUP_STRATEGIES = SCHEMA['pid.anti_windup'].choices
@@ -120,6 +126,9 @@ class PidController:
     """
     PID controller of one joint, stepped at a fixed period.
 
+    The arithmetic is :func:`~planar2dof_sim.pid_law.pid_update`'s, on the law's row that
+    this object owns (:meth:`packed` hands a copy to compiled callers).
+
     :param gains: gains and limits; validated here
     :param dt: control period [s]; finite, > 0
     :raises PidParameterError: if ``gains`` or ``dt`` is out of range, or if
@@ -130,9 +139,7 @@ class PidController:
         """Validate ``dt`` and ``gains`` and start from zero integral and filter state."""
         DT_FIELD.check(dt, PidParameterError)
         self._dt = float(dt)
-        self._integral = 0.0
-        self._rate_error_filtered = 0.0
-        self._clear_diagnostics()
+        self._law = np.zeros(pid_law.LAW_SIZE)
         self.set_gains(gains)
 
     def set_gains(self, gains: PidGains) -> None:
@@ -157,22 +164,22 @@ class PidController:
                 f'tracking_time_constant = {gains.tracking_time_constant!r} is out of range: '
                 f'must be >= dt = {self._dt!r} [s] with anti_windup = {gains.anti_windup!r}')
         self._gains = gains
-        self._kp = float(gains.kp)
-        self._ki_dt = gains.ki * self._dt
-        self._kd = float(gains.kd)
+        law = self._law
+        law[pid_law.KP] = gains.kp
+        law[pid_law.KI_DT] = gains.ki * self._dt
+        law[pid_law.KD] = gains.kd
         tau = gains.derivative_filter_tau
-        self._filter_pole = math.exp(-self._dt / tau) if tau > 0.0 else 0.0
-        self._limit = float(gains.effort_limit)
-        self._anti_windup = gains.anti_windup
-        self._tracking_gain = self._dt / gains.tracking_time_constant
-        if self._anti_windup == 'clamp':
-            self._integral = min(max(self._integral, -self._limit), self._limit)
+        law[pid_law.FILTER_POLE] = math.exp(-self._dt / tau) if tau > 0.0 else 0.0
+        law[pid_law.LIMIT] = gains.effort_limit
+        law[pid_law.TRACKING_GAIN] = self._dt / gains.tracking_time_constant
+        law[pid_law.ANTI_WINDUP] = pid_law.ANTI_WINDUP_CODES[gains.anti_windup]
+        if gains.anti_windup == 'clamp':
+            limit = law[pid_law.LIMIT]
+            law[pid_law.INTEGRAL] = min(max(law[pid_law.INTEGRAL], -limit), limit)
 
     def reset(self) -> None:
         """Zero the integral and derivative-filter state and the last-update diagnostics."""
-        self._integral = 0.0
-        self._rate_error_filtered = 0.0
-        self._clear_diagnostics()
+        self._law[pid_law.STATE:] = 0.0
 
     def update(self, q_des: float, qd_des: float, q: float, qd: float) -> float:
         """
@@ -190,45 +197,16 @@ class PidController:
             for name, value in (('q_des', q_des), ('qd_des', qd_des), ('q', q), ('qd', qd)):
                 if not isfinite(value):
                     raise ValueError(f'{name} = {value!r} is not finite')
+        return pid_law.pid_update(self._law, q_des, qd_des, q, qd)
 
-        error = q_des - q
-        pole = self._filter_pole
-        rate_error = pole * self._rate_error_filtered + (1.0 - pole) * (qd_des - qd)
+    def packed(self) -> np.ndarray:
+        """
+        Return a copy of the law's row, coefficients and state (:mod:`~planar2dof_sim.pid_law`).
 
-        p_term = self._kp * error
-        i_term = self._integral
-        d_term = self._kd * rate_error
-        unsaturated = p_term + i_term + d_term
-        limit = self._limit
-        if unsaturated > limit:
-            output = limit
-        elif unsaturated < -limit:
-            output = -limit
-        else:
-            output = unsaturated
-        saturated = output != unsaturated
-
-        ki_dt = self._ki_dt
-        # Without this guard back-calculation alone would turn a saturated PD controller's
-        # excess into a persistent offset that no integral gain ever unwinds.
-        if ki_dt > 0.0:
-            anti_windup = self._anti_windup
-            if anti_windup == 'clamp':
-                if not (saturated and error * unsaturated > 0.0):
-                    self._integral = min(max(i_term + ki_dt * error, -limit), limit)
-            elif anti_windup == 'back_calculation':
-                self._integral = (i_term + ki_dt * error
-                                  + self._tracking_gain * (output - unsaturated))
-            else:
-                self._integral = i_term + ki_dt * error
-        self._rate_error_filtered = rate_error
-
-        self._p_term = p_term
-        self._i_term = i_term
-        self._d_term = d_term
-        self._unsaturated = unsaturated
-        self._saturated = saturated
-        return output
+        What a compiled caller steps with :func:`~planar2dof_sim.pid_law.pid_update` in this
+        controller's place; the copy leaves this controller's state alone.
+        """
+        return self._law.copy()
 
     @property
     def gains(self) -> PidGains:
@@ -238,31 +216,24 @@ class PidController:
     @property
     def p_term(self) -> float:
         """Proportional term Kp·e of the last update [N·m]."""
-        return self._p_term
+        return float(self._law[pid_law.P_TERM])
 
     @property
     def i_term(self) -> float:
         """Integral term of the last update, from e up to the previous step [N·m]."""
-        return self._i_term
+        return float(self._law[pid_law.I_TERM])
 
     @property
     def d_term(self) -> float:
         """D term Kd·ė_f of the last update, on the filtered rate error [N·m]."""
-        return self._d_term
+        return float(self._law[pid_law.D_TERM])
 
     @property
     def unsaturated_output(self) -> float:
         """Sum of the P, I and D terms of the last update, before saturation [N·m]."""
-        return self._unsaturated
+        return float(self._law[pid_law.UNSATURATED])
 
     @property
     def saturated(self) -> bool:
         """Whether the last update's output was clipped to ±effort_limit."""
-        return self._saturated
-
-    def _clear_diagnostics(self) -> None:
-        self._p_term = 0.0
-        self._i_term = 0.0
-        self._d_term = 0.0
-        self._unsaturated = 0.0
-        self._saturated = False
+        return bool(self._law[pid_law.SATURATED])
