@@ -262,6 +262,37 @@ class JointTrajectory:
         qdd = c3_x6 * t + c2_x2
         return q, qd, qdd
 
+    def sample_many(self, times):
+        """
+        Evaluate the trajectory at many times at once, bit for bit as :meth:`sample` does.
+
+        :param times: times, shape (m,) [s]
+        :return: joint angles q [rad], velocities qd [rad/s] and accelerations
+            qdd [rad/s^2], each of shape (m, n_joints)
+        :raises TrajectoryError: if a time is not a finite number, naming the first
+        """
+        times = np.asarray(times, dtype=float)
+        if times.ndim != 1:
+            raise TrajectoryError(f'times must have shape (m,) [s]; got shape {times.shape}')
+        if not np.all(np.isfinite(times)):
+            first = int(np.argmin(np.isfinite(times)))
+            raise TrajectoryError(f'times[{first}] = {float(times[first])!r} s is out of '
+                                  'range: must be a finite number')
+        segments = np.minimum(np.searchsorted(self._knot_times, times, side='right') - 1,
+                              self._last_segment)
+        # Times before 0 pick segment −1 here; they are replaced by the held start below.
+        c0, c1, c2, c3, c2_x2, c3_x3, c3_x6 = np.moveaxis(
+            np.array(self._horner)[segments], 1, 0)
+        t = times[:, np.newaxis]
+        q = ((c3 * t + c2) * t + c1) * t + c0
+        qd = (c3_x3 * t + c2_x2) * t + c1
+        qdd = c3_x6 * t + c2_x2
+        for held, knot in ((times < 0.0, 0), (times > self._knot_list[-1], -1)):
+            q[held] = self._knot_positions[knot]
+            qd[held] = 0.0
+            qdd[held] = 0.0
+        return q, qd, qdd
+
     @classmethod
     def from_via_points(cls, q_start, q_vias, q_final, duration, via_times=None):
         """

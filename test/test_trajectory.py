@@ -126,7 +126,7 @@ def test_paper_case_shapes_and_knots():
 
 
 def assert_matches_clamped_spline(trajectory, knot_times, knot_positions):
-    """Assert sample() equals scipy's clamped cubic spline in q, qd and qdd."""
+    """Assert sample() and sample_many() equal scipy's clamped cubic spline in q, qd, qdd."""
     spline = CubicSpline(knot_times, knot_positions, bc_type='clamped', axis=0)
     times = np.concatenate((np.linspace(0.0, knot_times[-1], 1001), knot_times))
     for t in times:
@@ -134,6 +134,15 @@ def assert_matches_clamped_spline(trajectory, knot_times, knot_positions):
         np.testing.assert_allclose(q, spline(t), rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(qd, spline(t, 1), rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(qdd, spline(t, 2), rtol=1e-9, atol=1e-9)
+    for order, values in enumerate(trajectory.sample_many(times)):
+        np.testing.assert_allclose(values, spline(times, order), rtol=1e-9, atol=1e-9)
+
+
+def assert_sample_many_is_sample(trajectory, times):
+    """Assert sample_many(times) holds sample(t) of every t, bit for bit."""
+    one_by_one = [np.array(values) for values in zip(*map(trajectory.sample, times))]
+    for rows, expected in zip(trajectory.sample_many(times), one_by_one, strict=True):
+        np.testing.assert_array_equal(rows, expected)
 
 
 def test_paper_case_matches_clamped_cubic_spline():
@@ -221,6 +230,38 @@ def test_holds_final_value_after_duration(t):
     np.testing.assert_allclose(q, PAPER_FINAL, rtol=0.0, atol=1e-15)
     np.testing.assert_array_equal(qd, [0.0, 0.0])
     np.testing.assert_array_equal(qdd, [0.0, 0.0])
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_sample_many_is_sample_bit_for_bit(seed):
+    """Prove sample_many equals sample exactly: inside, at the knots, held before 0 and after T."""
+    knot_times, knot_positions = random_case(seed)
+    trajectory = JointTrajectory(knot_times, knot_positions)
+    duration = knot_times[-1]
+    times = np.concatenate((np.linspace(0.0, duration, 2001), knot_times,
+                            [-1e6, -0.5, -1e-9, -0.0, duration + 1e-9, duration + 0.5, 1e6]))
+    assert_sample_many_is_sample(trajectory, times)
+
+
+def test_sample_many_is_sample_at_every_control_instant_of_the_paper_case():
+    """Prove the offline loop's setpoints (t_k = k·1 ms, k = 0 … 10000) are sample's."""
+    assert_sample_many_is_sample(JointTrajectory.paper_case(), np.arange(10001) * 1e-3)
+
+
+def test_sample_many_of_no_time_is_empty():
+    """Prove an empty time array gives empty (0, n_joints) arrays."""
+    for values in JointTrajectory.paper_case().sample_many([]):
+        assert values.shape == (0, 2)
+
+
+@pytest.mark.parametrize('times, match', [
+    ([0.0, 1.0, math.nan, math.inf], r'times\[2\] = nan s is out of range: must be a finite'),
+    ([[0.0, 1.0]], r'times must have shape \(m,\) \[s\]; got shape \(1, 2\)'),
+])
+def test_sample_many_refuses_bad_times_naming_them(times, match):
+    """Prove non-finite or non-vector times raise TrajectoryError naming the first bad one."""
+    with pytest.raises(TrajectoryError, match=match):
+        JointTrajectory.paper_case().sample_many(times)
 
 
 def test_state_cannot_be_changed_through_returned_arrays():
