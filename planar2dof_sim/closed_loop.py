@@ -35,6 +35,7 @@ import numpy as np
 
 from . import params
 from .assembly import build_controllers, build_plant, build_trajectory, step_count
+from .compiled_loop import run_pid_loop
 from .integrator import COMPILED_METHODS
 from .metrics import tracking_errors
 from .model.chain import TOTAL_END_EFFECTOR, TOTAL_GRAVITY, TOTAL_KINETIC, TOTAL_SPRING
@@ -107,7 +108,9 @@ def run(values, progress=None, command_delay=0, controller=None):
     Run the closed loop for ``run_duration`` and return its :class:`RunRecord`.
 
     The record holds the true joint state of every instant; only the controllers see it
-    ``command_delay`` periods late.
+    ``command_delay`` periods late. With the PIDs, a compiled integrator method and no
+    ``progress``, the whole run is one compiled call (:mod:`planar2dof_sim.compiled_loop`),
+    bit-identical to the Python loop that runs otherwise.
 
     :param values: validated flat parameters
     :param progress: optional callable(k, n_steps) called every control period
@@ -118,45 +121,70 @@ def run(values, progress=None, command_delay=0, controller=None):
         per control step in place of the PIDs; the record holds its efforts saturated at
         ``pid.effort_limit`` (what the plant applies). None: one PID per joint
     :raises ValueError: if ``command_delay`` is not an integer >= 0
+    :raises NonFiniteStateError: if the plant's state stops being finite
     """
     if isinstance(command_delay, bool) or not isinstance(command_delay, Integral) or (
             command_delay < 0):
         raise ValueError(f'command_delay = {command_delay!r} must be an integer >= 0 '
                          '[control periods]')
     chain, integrator, x = build_plant(values)
-    trajectory = build_trajectory(values)
-    controllers = build_controllers(values) if controller is None else None
-    limits = values['pid.effort_limit']
     dt = values['control_period']
-    n_steps = step_count(values)
-    states = np.empty((n_steps + 1, chain.state_size))
-    rows = []
-    measured = []
-    for k in range(n_steps + 1):
-        t = k * dt
+    times = np.arange(step_count(values) + 1) * dt
+    q_des, qd_des, qdd_des = setpoints = build_trajectory(values).sample_many(times)
+    if controller is None:
+        controllers = build_controllers(values)
+        if progress is None and integrator.method in COMPILED_METHODS:
+            states, q, qd, tau = run_pid_loop(chain, integrator, controllers, x, dt, times,
+                                              q_des, qd_des, command_delay)
+            return _record(chain, times, states, q, qd, tau, q_des, qd_des)
+
+        def efforts(_t, q_seen, qd_seen, q_des_k, qd_des_k, _qdd_des_k):
+            return control_efforts(controllers, q_des_k, qd_des_k, q_seen, qd_seen)
+    else:
+        limits = values['pid.effort_limit']
+
+        def efforts(*arguments):
+            # The plant's saturation (commands.CommandGate): the record is what it applies.
+            return [min(max(effort, -limit), limit)
+                    for effort, limit in zip(controller(*arguments), limits)]
+    states, q, qd, tau = _python_loop(chain, integrator, x, dt, times, setpoints,
+                                      command_delay, efforts, progress)
+    return _record(chain, times, states, q, qd, tau, q_des, qd_des)
+
+
+def _python_loop(chain, integrator, x, dt, times, setpoints, command_delay, efforts,
+                 progress):
+    """
+    Run the loop in Python, one call per law and plant step; return (states, q, qd, tau).
+
+    :param setpoints: (q_des [rad], q̇_des [rad/s], q̈_des [rad/s²]) of every instant
+    :param efforts: callable(t_k, q, q̇, q_des, q̇_des, q̈_des) → one effort per joint [N·m]
+    """
+    states, q, qd, tau = (np.empty((times.size, size)) for size in (
+        chain.state_size, chain.n_links, chain.n_links, chain.n_links))
+    q_des, qd_des, qdd_des = setpoints
+    n_steps = times.size - 1
+    for k, t in enumerate(times.tolist()):
         states[k] = x
         # The same encoder values ChainOutputs reports (bit for bit), at a fraction of the cost.
-        q, qd = chain.joint_angles(x)
-        q_des, qd_des, qdd_des = trajectory.sample(t)
-        measured.append((q, qd))
+        q[k], qd[k] = chain.joint_angles(x)
         # Before t = N·dt a delayed sensor still shows the initial state (k = 0).
-        q_seen, qd_seen = measured[max(k - command_delay, 0)]
-        if controller is None:
-            tau = control_efforts(controllers, q_des, qd_des, q_seen, qd_seen)
-        else:
-            # The plant's saturation (commands.CommandGate), so the record is what it applies.
-            tau = [min(max(effort, -limit), limit) for effort, limit in
-                   zip(controller(t, q_seen, qd_seen, q_des, qd_des, qdd_des), limits)]
-        rows.append((t, q, qd, tau, q_des, qd_des))
+        seen = max(k - command_delay, 0)
+        tau[k] = chain.checked_torques(
+            efforts(t, q[seen], qd[seen], q_des[k], qd_des[k], qdd_des[k]))
         if k < n_steps:
-            x = integrator.step(x, tau, t, dt)
+            x = integrator.step(x, tau[k], t, dt)
         if progress is not None:
             progress(k, n_steps)
-    columns = [np.array(c, dtype=float) for c in zip(*rows)]
+    return states, q, qd, tau
+
+
+def _record(chain, times, states, q, qd, tau, q_des, qd_des):
+    """Return the :class:`RunRecord` of a run's instants (arrays indexed [k] or [k, joint])."""
     # End effector and energies of every instant in one compiled pass (torques do not enter).
-    _, totals = chain.output_arrays(states, np.zeros((n_steps + 1, chain.n_links)))
+    _, totals = chain.output_arrays(states, np.zeros((times.size, chain.n_links)))
     stored = totals[:, TOTAL_KINETIC] + totals[:, TOTAL_SPRING] + totals[:, TOTAL_GRAVITY]
-    return RunRecord(*columns,
+    return RunRecord(times, q, qd, tau, q_des, qd_des,
                      end_effector=totals[:, TOTAL_END_EFFECTOR:TOTAL_END_EFFECTOR + 3],
                      stored_energy=stored,
                      actuator_work=states[:, chain.actuator_work_index].copy(),
@@ -172,7 +200,10 @@ def warm_up():
     """
     values = params.load(overrides={'run_duration': 0.002, 'control_period': 0.001})
     for method in COMPILED_METHODS:
-        run(dict(values, **{'integrator.method': method}))
+        method_values = dict(values, **{'integrator.method': method})
+        run(method_values)
+        # A progress callback takes the Python loop: the plant node's PlantIntegrator.step.
+        run(method_values, progress=lambda k, n_steps: None)
     chain, _, x = build_plant(values)
     chain.outputs(x, np.zeros(chain.n_links))
     chain.derivative(x, np.zeros(chain.n_links))

@@ -120,17 +120,19 @@ def main(argv=None):
         return 2
 
     def progress(k, n_steps):
-        if not args.quiet and (k % 500 == 0 or k == n_steps) and sys.stderr.isatty():
+        if k % 500 == 0 or k == n_steps:
             print(f'\r  t = {k * values["control_period"]:7.3f} s', end='', file=sys.stderr)
 
+    shown = not args.quiet and sys.stderr.isatty()
     start = time.perf_counter()
     try:
-        record = closed_loop.run(values, progress, args.command_delay)
+        # Without a progress line to show, the run can be one compiled call.
+        record = closed_loop.run(values, progress if shown else None, args.command_delay)
     except (NonFiniteStateError, ValueError) as error:
         print(f'\nsimulate: {error}', file=sys.stderr)
         return 1
     wall_time = time.perf_counter() - start
-    if not args.quiet and sys.stderr.isatty():
+    if shown:
         print(file=sys.stderr)
     print('\n'.join(summary(record, values, wall_time, args.command_delay)))
     if args.csv:

@@ -39,7 +39,11 @@ warm='from planar2dof_sim.closed_loop import warm_up; warm_up()'
 # numba checks a cached function against its own file only: chain_derivative compiled
 # before joint.py changed would still run the old joint law. Any change to the compiled
 # sources drops every cache, source tree and install alike.
-compiled=$(cat planar2dof_sim/model/*.py planar2dof_sim/integrator.py | sha256sum | cut -d' ' -f1)
+# compiled_loop's kernel holds the machine code of the PID law, the integrator and the model;
+# the integrator's method codes come from integration_methods.
+compiled=$(cat planar2dof_sim/model/*.py planar2dof_sim/integration_methods.py \
+  planar2dof_sim/integrator.py planar2dof_sim/pid_law.py planar2dof_sim/compiled_loop.py \
+  | sha256sum | cut -d' ' -f1)
 if [ "$(cat log/numba_sources.sha256 2>/dev/null)" != "$compiled" ]; then
   find planar2dof_sim install -name '*.nbi' -delete -o -name '*.nbc' -delete 2>/dev/null || true
   echo "$compiled" > log/numba_sources.sha256

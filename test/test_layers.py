@@ -38,9 +38,9 @@ OUTSIDE = {'harness': ('test', 'bench'), 'test': ('bench',), 'bench': ('test',)}
 #: Layers from the bottom: a module imports only from its own layer or below.
 LAYERS = (
     ('model', {'model'}),
-    ('control', {'kinematics', 'trajectory', 'pid', 'integrator', 'integration_methods',
-                 'params', 'description', 'urdf', 'assembly', 'closed_loop', 'metrics',
-                 'pacing', 'commands'}),
+    ('control', {'kinematics', 'trajectory', 'pid', 'pid_law', 'integrator',
+                 'integration_methods', 'params', 'description', 'urdf', 'assembly',
+                 'compiled_loop', 'closed_loop', 'metrics', 'pacing', 'commands'}),
     ('study', {'study'}),
     ('ros', {'interface', 'lockstep', 'cdr', 'messages', 'markers', 'node_main', 'ros_params'}),
     ('bag', {'bag'}),
