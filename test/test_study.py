@@ -148,11 +148,22 @@ def test_a_killed_worker_leaves_every_row_once(grid_run, tmp_path):
     assert comparable(again) == comparable(table)
 
 
-def test_a_killed_sweep_resumes_where_it_stopped(grid_run, tmp_path, cluster):
+#: 10 × 10 grid: its first part is written at FLUSH_ROWS = 50 rows at the latest, half the
+#: samples still to run however fast they are (the 20 of GRID may all end before the first
+#: FLUSH_SECONDS flush, leaving no sweep to kill mid-way).
+RESUME = dict(GRID, name='grid100', parameters={
+    'pid.kp[0]': {'grid': {'low': 0.5, 'high': 3.0, 'num': 10}},
+    'pid.kd[1]': {'grid': {'low': 0.005, 'high': 0.025, 'num': 10}}})
+
+
+def test_a_killed_sweep_resumes_where_it_stopped(tmp_path, cluster):
     """Prove rerunning a SIGKILLed ``sweep`` runs only the missing samples: the same table."""
-    spec, table, _, _ = grid_run
+    assert store.FLUSH_ROWS <= 50
+    spec = study_spec.parse(RESUME)
+    table, _, _, _ = sweep.run_sweep(spec, tmp_path / 'undisturbed',
+                                     address=cluster.scheduler_address, progress=False)
     path = tmp_path / 'grid.yaml'
-    path.write_text(yaml.safe_dump(GRID, sort_keys=False))
+    path.write_text(yaml.safe_dump(RESUME, sort_keys=False))
     out = tmp_path / 'out'
     process = subprocess.Popen([str(BIN / 'sweep'), str(path), '--out', str(out),
                                 '--workers', '2', '--no-progress'], start_new_session=True,
@@ -166,10 +177,10 @@ def test_a_killed_sweep_resumes_where_it_stopped(grid_run, tmp_path, cluster):
     with suppress(ProcessLookupError):
         os.killpg(process.pid, signal.SIGKILL)   # its local cluster's processes, if alive
     finished = len(store.ResultStore(out, spec).done)
-    assert 0 < finished < 20
+    assert 0 < finished < 100
     resumed, _, ran, _ = sweep.run_sweep(spec, out, address=cluster.scheduler_address,
                                          progress=False)
-    assert ran == 20 - finished
+    assert ran == 100 - finished
     assert comparable(resumed) == comparable(table)
 
 
