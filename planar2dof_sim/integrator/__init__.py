@@ -40,11 +40,11 @@ distance to a tight-tolerance run).
 
 from .explicit import dopri5_period, rk4_period
 from .period import integrate_period, METHOD_CODES, PeriodWorkspace
-from .plant import NonFiniteStateError, PlantIntegrator
+from .plant import compiled_failure, NonFiniteStateError, PlantIntegrator
 from .rosenbrock import rosw_period
 from .step_control import NOT_FINITE, OK, STEP_TOO_SMALL
 from ..integration_methods import COMPILED_METHODS
 
-__all__ = ['COMPILED_METHODS', 'dopri5_period', 'integrate_period', 'METHOD_CODES',
-           'NonFiniteStateError', 'NOT_FINITE', 'OK', 'PeriodWorkspace', 'PlantIntegrator',
-           'rk4_period', 'rosw_period', 'STEP_TOO_SMALL']
+__all__ = ['compiled_failure', 'COMPILED_METHODS', 'dopri5_period', 'integrate_period',
+           'METHOD_CODES', 'NonFiniteStateError', 'NOT_FINITE', 'OK', 'PeriodWorkspace',
+           'PlantIntegrator', 'rk4_period', 'rosw_period', 'STEP_TOO_SMALL']

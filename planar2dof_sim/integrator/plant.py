@@ -33,6 +33,18 @@ class NonFiniteStateError(RuntimeError):
     """The integrated state became NaN or infinite; the model parameters are unphysical."""
 
 
+def failure(t0, message):
+    """Return the :class:`NonFiniteStateError` of a period from ``t0`` [s] that failed."""
+    return NonFiniteStateError(
+        f'integration failed at t = {t0:.6f} s ({message}); the state is not '
+        'finite: check the model parameters (stiffness, damping, masses)')
+
+
+def compiled_failure(t0, status):
+    """Return the error of a compiled period from ``t0`` [s] that ended with ``status``."""
+    return failure(t0, MESSAGES[status])
+
+
 class PlantIntegrator:
     """
     Integrate ẋ = f(x, τ) over one control period, τ held over the period.
@@ -86,7 +98,7 @@ class PlantIntegrator:
         self.evaluations += solution.nfev
         x_next = solution.y[:, -1]
         if not solution.success or not np.all(np.isfinite(x_next)):
-            raise self._failure(t0, solution.message)
+            raise failure(t0, solution.message)
         if len(solution.t) > 1:
             self._next_step = min(float(solution.t[-1] - solution.t[-2]), dt)
         return self.chain.normalise(np.array(x_next))
@@ -100,7 +112,7 @@ class PlantIntegrator:
             out)
         self.evaluations += nfev
         if status != OK:
-            raise self._failure(t0, MESSAGES[status])
+            raise compiled_failure(t0, status)
         return out
 
     def workspace(self, dt):
@@ -116,12 +128,6 @@ class PlantIntegrator:
             space = self._workspaces[dt] = PeriodWorkspace.create(
                 self.method, self.chain.state_size, self.rtol, self.atol, substeps)
         return space
-
-    @staticmethod
-    def _failure(t0, message):
-        return NonFiniteStateError(
-            f'integration failed at t = {t0:.6f} s ({message}); the state is not '
-            'finite: check the model parameters (stiffness, damping, masses)')
 
     def reset(self):
         """Forget the step-size history (a new run starts with a fresh initial step)."""
