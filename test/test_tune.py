@@ -46,6 +46,8 @@ def test_a_tuned_file_runs_the_node_set_and_tracks_better_than_the_defaults(tmp_
     assert printed.count('\ntrial ') == 10 and 'defaults' in printed and 'tuned' in printed
     tuned_values = params.load(str(out))
     assert tuned_values['pid.kp'] != params.SCHEMA['pid.kp'].default
+    # Trials ran the studies' ROSW; the launched plant keeps the run's own integrator.
+    assert tuned_values['integrator.method'] == params.SCHEMA['integrator.method'].default
     runs = {}
     # The tuned file is a whole parameter set: its wait_for_recorder = false, given after
     # the harness's true, would start the run without waiting for the recorder to match,

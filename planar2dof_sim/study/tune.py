@@ -211,6 +211,10 @@ def main(argv=None):
     defaults, best, best_rows, _ = tune(tuning, args.address, args.workers)
     out = Path(args.out or f'{tuning.study.name}_params.yaml')
     values = _values(tuning, best) if best else dict(tuning.study.base)
+    # The trials' integrator is the studies' (ROSW, within 1e-9 rad of the plant's default on
+    # the maneuver); the file a launch runs keeps the run's own, the spec's fixed one or the
+    # schema's.
+    values['integrator.method'] = tuning.study.base['integrator.method']
     out.write_text(params.ros_parameter_file(values), encoding='utf-8')
     print('\n'.join(table_lines(tuning, defaults, best_rows)))
     print(f'tune: {"best trial" if best else "no trial beat the defaults; wrote them"}: '
