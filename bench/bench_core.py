@@ -20,8 +20,8 @@ Benchmark of the physics core: prints figures, never asserts on time.
 
 1. µs per evaluation of the compiled right-hand side: called from Python through
    ``SerialChain.derivative`` and inside a compiled loop (what the integrators pay);
-2. µs of CPU per control period of the plant step alone (``PlantIntegrator.step``), what a
-   ROS plant node pays per 1 ms step;
+2. µs of CPU per control period of the plant step alone (``PlantIntegrator.step`` under
+   the maneuver's efforts), what a ROS plant node pays per 1 ms step;
 3. wall time of the closed-loop maneuver in the offline loop per integrator method, with
    the largest joint-angle error against a tight-tolerance run with the same control
    timing, and the fastest method under 1e-5 rad;
@@ -93,17 +93,20 @@ def method_values(values, spec):
     return params.validate(dict(values, **overrides))
 
 
-def step_microseconds(values, periods=2000):
-    """Return (CPU µs per plant step, RHS evaluations per step) along the maneuver's start."""
+def step_microseconds(values):
+    """
+    Return (CPU µs per plant step, RHS evaluations per step) along the closed-loop maneuver.
+
+    The efforts of the offline closed loop replayed through ``PlantIntegrator.step`` from
+    Python, period by period: what a plant node pays per step on this run.
+    """
+    efforts = closed_loop.run(values).tau
     chain, plant, x = assembly.build_plant(values)
     dt = values['control_period']
-    plant.step(x, np.zeros(chain.n_links), 0.0, dt)
-    plant.reset()
-    plant.evaluations = 0
-    torques = np.full(chain.n_links, 0.05)
+    periods = len(efforts) - 1
     start = time.process_time()
     for k in range(periods):
-        x = plant.step(x, torques, k * dt, dt)
+        x = plant.step(x, efforts[k], k * dt, dt)
     return (time.process_time() - start) / periods * 1e6, plant.evaluations / periods
 
 
