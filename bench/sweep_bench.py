@@ -26,8 +26,9 @@ parameters built into bench.mujoco_reference's model and run under the same PID 
 through the same engine (:func:`planar2dof_sim.study.engine.run_all`) on the same cores,
 cluster start and shut-down included. Both wall times are printed with their ratio against
 the goals (≤ 60 s, ≤ 0.1× MuJoCo), beside what bounds them: one maneuver alone in this
-process for each model, the part of ours spent in plant steps (``PlantIntegrator.step``
-from Python), the accuracy of ours against the tight reference run, and the
+process for each model, the CPU of one of our plant steps from Python
+(``PlantIntegrator.step``, what the plant node pays), the accuracy of ours against the
+tight reference run, and the
 engine's own start-up and per-task overhead (bench.engine_overhead). The two models' max
 tracking errors are compared sample by sample (they agree to about 1e-5 rad).
 """
@@ -80,8 +81,7 @@ def measure(samples=1000, workers=2, out=None):
     _, q_reference = bench_core.flexible_maneuver(bench_core.reference_values(values,
                                                                               'compiled'))
     figures['ours_accuracy'] = float(np.max(np.abs(q - q_reference)))
-    step_us, _ = bench_core.step_microseconds(values)
-    figures['ours_integrator'] = step_us * 1e-6 * assembly.step_count(values)
+    figures['ours_step_us'], _ = bench_core.step_microseconds(values)
     mujoco_sample(sampling.samples(monte_carlo_spec(1))[0])   # MuJoCo's import and first run
     figures['mujoco_alone'] = mujoco_reference.run_maneuver(values)[0]
     with tempfile.TemporaryDirectory() as scratch:
@@ -122,9 +122,9 @@ def lines(figures):
         f'{"met" if ratio <= GOAL_RATIO else "not met"})',
         f'  per sample on a worker (median): ours {figures["ours_sample_median"]:.3f} s, '
         f'MuJoCo {figures["mujoco_sample_median"]:.3f} s',
-        f'  one maneuver alone in this process: ours {figures["ours_alone"]:.3f} s (of it '
-        f'{figures["ours_integrator"]:.3f} s in plant steps), MuJoCo '
-        f'{figures["mujoco_alone"]:.3f} s',
+        f'  one maneuver alone in this process: ours {figures["ours_alone"]:.3f} s (one '
+        f'compiled call; a plant step from Python, as the plant node takes it: '
+        f'{figures["ours_step_us"]:.1f} µs of CPU), MuJoCo {figures["mujoco_alone"]:.3f} s',
         f'  ours integrates with {figures["method"]}: max |Δθ| {figures["ours_accuracy"]:.1e} '
         f'rad against the tight run (DOPRI5, rtol 1e-11; bound {bench_core.ANGLE_BOUND:g})',
         f'  {figures["engine"]}',
