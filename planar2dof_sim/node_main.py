@@ -48,9 +48,11 @@ EXIT_DEADLINE = 5.0
 #: Exit status for invalid parameters (as argparse uses for bad command lines).
 EXIT_BAD_PARAMETER = 2
 #: Longest wait at a node's exit for every subscriber's acknowledgement of what it published
-#: [s of wall time]: more than one of Fast DDS's 3 s heartbeat periods, after which a sample
-#: the transport dropped (a busy recorder's full queue) is sent again; a writer gone before
-#: that takes it with it. Below the 10 s a launcher waits before it kills.
+#: [s of wall time]: more than one of Fast DDS's default 3 s heartbeat periods, after which a
+#: sample the transport dropped (a busy recorder's full queue) is sent again; a writer gone
+#: before that takes it with it. Below the 10 s a launcher waits before it kills. With the
+#: project's profile (config/fastdds_profile.xml, set by scripts/env.sh) heartbeats come
+#: every 100 ms and the wait is that short.
 ACK_TIMEOUT = 5.0
 #: Environment variable with the PID of the process that started the node (launch.sh sets it).
 LAUNCHER_PID_VARIABLE = 'PLANAR2DOF_SIM_LAUNCHER_PID'

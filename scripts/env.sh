@@ -23,5 +23,8 @@ case ":$PATH:" in
   *) export PATH="$_p2d_root/install/planar2dof_sim/lib/planar2dof_sim:$PATH" ;;
 esac
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# Writers' heartbeats every 100 ms, not 3 s: a dropped sample is repaired at once (the file
+# says why). A profile of the user's own is kept.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_p2d_root/config/fastdds_profile.xml}"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$_p2d_root/log/ros}"
 unset _p2d_root _p2d_nounset

@@ -143,3 +143,27 @@ def test_colcon_build_and_test_in_a_ws_src_layout(tmp_path):
     assert counts['errors'] == 0, counts
     properties = {p.get('name'): p.get('value') for p in suite.iter('property')}
     assert properties.get(BIN_PROPERTY) == str(install / 'lib' / PACKAGE), properties
+
+
+def test_env_sh_gives_every_process_the_fast_dds_profile_unless_one_is_set():
+    """
+    Prove scripts/env.sh points Fast DDS at config/fastdds_profile.xml, heartbeats 100 ms.
+
+    The profile is what lets a node stopped right after start exit at once (test_faults'
+    exit test: with Fast DDS's 3 s heartbeats it waited up to 3 s for a repair); a profile
+    the user set already is kept.
+    """
+    profile = ROOT / 'config' / 'fastdds_profile.xml'
+    space = '{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}'
+    writer = ElementTree.parse(profile).getroot().find(f'{space}data_writer')
+    assert writer.get('is_default_profile') == 'true'
+    period = writer.find(f'{space}times/{space}heartbeatPeriod')
+    assert (int(period.find(f'{space}sec').text), int(period.find(f'{space}nanosec').text)) == (
+        0, 100_000_000)
+    script = f'source {ROOT}/scripts/env.sh && printf %s "$FASTRTPS_DEFAULT_PROFILES_FILE"'
+    clean = {k: v for k, v in os.environ.items() if k != 'FASTRTPS_DEFAULT_PROFILES_FILE'}
+    for given, expected in ((None, str(profile)), ('/own/profile.xml', '/own/profile.xml')):
+        env = dict(clean, **({} if given is None else {'FASTRTPS_DEFAULT_PROFILES_FILE': given}))
+        result = subprocess.run(['bash', '-c', script], env=env, capture_output=True, text=True,
+                                check=True, timeout=60)
+        assert result.stdout == expected
