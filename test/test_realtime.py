@@ -71,7 +71,8 @@ def test_paced_realtime_tracks_as_lockstep_and_loses_nothing(tmp_path, hog, reli
     ros_q = np.array([states[k][0] for k in sorted(states)])
     assert np.max(np.abs(ros_q - record.q)) <= 1e-9  # no stale command was ever applied
     pairs = published_and_recorded(bag, logs)
-    assert all(published == recorded for published, recorded in pairs.values()), pairs
+    short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
+    assert not short, f'(published, recorded) differ: {short}'
     factor = float(plant_log.split('real-time factor ')[-1].split()[0])
     print(f'realtime {"beside a busy core" if hog else "calm"}: real-time factor {factor:.3f}, '
           f'max tracking error {error[0]:.4f}° / {error[1]:.4f}°')
