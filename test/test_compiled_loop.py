@@ -63,7 +63,7 @@ def test_the_pids_on_a_compiled_method_take_the_compiled_loop(monkeypatch):
     assert len(calls) == 1
 
 
-@pytest.mark.parametrize('method', ['DOPRI5', 'RK4'])
+@pytest.mark.parametrize('method', ['DOPRI5', 'RK4', 'ROSW'])
 @pytest.mark.parametrize('command_delay', [0, 3])
 @pytest.mark.parametrize('anti_windup', ['clamp', 'back_calculation', 'none'])
 def test_compiled_loop_equals_the_python_loop_bit_for_bit(method, command_delay,
@@ -77,9 +77,10 @@ def test_compiled_loop_equals_the_python_loop_bit_for_bit(method, command_delay,
     assert np.all(np.any(at_limit, axis=0)) and not np.any(np.all(at_limit, axis=0))
 
 
-def test_compiled_loop_equals_the_python_loop_over_the_paper_maneuver():
-    """Prove the records of the paper's 10 s maneuver (defaults, DOPRI5) are equal."""
-    values = params.load()
+@pytest.mark.parametrize('method', ['DOPRI5', 'ROSW'])
+def test_compiled_loop_equals_the_python_loop_over_the_paper_maneuver(method):
+    """Prove the records of the paper's 10 s maneuver (the plant's and the studies' method)."""
+    values = params.load(overrides={'integrator.method': method})
     assert_records_equal(closed_loop.run(values), python_loop(values))
 
 
@@ -87,6 +88,7 @@ def test_compiled_loop_equals_the_python_loop_over_the_paper_maneuver():
     # PlantIntegrator's tests' absurd model: the first period fails.
     ({'gravity': 1e300}, 't = 0.000000 s'),
     ({'gravity': 1e300, 'integrator.method': 'RK4'}, 't = 0.000000 s'),
+    ({'gravity': 1e300, 'integrator.method': 'ROSW'}, 't = 0.000000 s'),
     # An absurd gain the schema accepts: the first nonzero effort (k = 1) blows up DOPRI5.
     ({'pid.kp': [1e300, 0.4], 'pid.effort_limit': [1e300, 2.0]}, 't = 0.001000 s'),
     # test_study's diverging row: RK4's sub-step past its stability limit.
