@@ -23,8 +23,8 @@ period in one numba-compiled call.
 from numba import njit
 import numpy as np
 
-from .step_control import (EXPONENT, initial_step, MAX_FACTOR, MIN_FACTOR, NOT_FINITE, OK,
-                           SAFETY, STEP_TOO_SMALL)
+from .step_control import (EXPONENT, initial_step, MAX_FACTOR, NOT_FINITE, OK, step_factor,
+                           STEP_TOO_SMALL)
 from ..model.chain import chain_derivative, normalise_quaternions
 
 # Dormand–Prince 5(4) tableau, as in scipy.integrate.RK45 (FSAL: stage 7 is f(t + h, y_new)).
@@ -114,19 +114,9 @@ def dopri5_period(x, tau, t0, dt, h_abs, rtol, atol, links, joints, work, out):
                 scale = atol + rtol * max(abs(y[i]), abs(y_new[i]))
                 total += (error / scale) ** 2
             error_norm = np.sqrt(total / n)
+            h_abs *= step_factor(error_norm, rejected, MAX_FACTOR, EXPONENT)
             if error_norm < 1.0:
-                if error_norm == 0.0:
-                    factor = MAX_FACTOR
-                else:
-                    factor = min(MAX_FACTOR, SAFETY * error_norm ** EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
                 break
-            if np.isfinite(error_norm):
-                h_abs *= max(MIN_FACTOR, SAFETY * error_norm ** EXPONENT)
-            else:
-                h_abs *= MIN_FACTOR
             rejected = True
         t = t_new
         for i in range(n):

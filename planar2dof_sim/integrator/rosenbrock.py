@@ -25,8 +25,8 @@ from numba import njit
 import numpy as np
 
 from .step_control import (initial_step, MEMORY_FACTOR_STEP, MEMORY_HAS_JACOBIAN,
-                           MEMORY_JACOBIAN_TIME, MEMORY_STEP, MIN_FACTOR, NOT_FINITE, OK,
-                           SAFETY, STEP_TOO_SMALL)
+                           MEMORY_JACOBIAN_TIME, MEMORY_STEP, NOT_FINITE, OK, step_factor,
+                           STEP_TOO_SMALL)
 from ..model.chain import chain_derivative, normalise_quaternions
 from ..model.rigid_link import STATE_SIZE
 
@@ -228,19 +228,9 @@ def rosw_period(x, tau, t0, dt, rtol, atol, links, joints, work, memory, out):
                 scale = atol + rtol * max(abs(y[i]), abs(solution))
                 total += ((solution - embedded) / scale) ** 2
             error_norm = np.sqrt(total / n)
+            h_abs = h * step_factor(error_norm, rejected, ROSW_MAX_FACTOR, ROSW_EXPONENT)
             if error_norm < 1.0:
-                if error_norm == 0.0:
-                    factor = ROSW_MAX_FACTOR
-                else:
-                    factor = min(ROSW_MAX_FACTOR, SAFETY * error_norm ** ROSW_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs = h * factor
                 break
-            if np.isfinite(error_norm):
-                h_abs = h * max(MIN_FACTOR, SAFETY * error_norm ** ROSW_EXPONENT)
-            else:
-                h_abs = h * MIN_FACTOR
             rejected = True
         t = t_new
         for i in range(n):

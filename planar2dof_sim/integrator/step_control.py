@@ -42,6 +42,29 @@ MEMORY_SIZE = 4
 
 
 @njit(cache=True, error_model='numpy')
+def step_factor(error_norm, rejected, max_factor, exponent):
+    """
+    Return the factor on the step after a step with RMS error ``error_norm`` (scipy's rule).
+
+    Accepted (error_norm < 1): SAFETY·err^exponent up to ``max_factor`` (``max_factor`` for
+    a zero error), no growth right after a rejection. Rejected: the same, down to
+    MIN_FACTOR, and MIN_FACTOR for a non-finite error.
+
+    :param rejected: whether a step of this period was rejected before this one
+    :param exponent: −1/(order of the error estimate + 1)
+    """
+    if error_norm < 1.0:
+        if error_norm == 0.0:
+            factor = max_factor
+        else:
+            factor = min(max_factor, SAFETY * error_norm ** exponent)
+        return min(1.0, factor) if rejected else factor
+    if np.isfinite(error_norm):
+        return max(MIN_FACTOR, SAFETY * error_norm ** exponent)
+    return MIN_FACTOR
+
+
+@njit(cache=True, error_model='numpy')
 def rms_scaled(v, y, y_new, rtol, atol):
     """Return the RMS of v / (atol + rtol·max(|y|, |y_new|)) (scipy's error norm)."""
     total = 0.0
