@@ -23,9 +23,9 @@ period in one numba-compiled call.
 from numba import njit
 import numpy as np
 
-from .step_control import (EXPONENT, initial_step, MAX_FACTOR, NOT_FINITE, OK, step_factor,
+from .step_control import (end_status, EXPONENT, initial_step, MAX_FACTOR, step_factor,
                            STEP_TOO_SMALL)
-from ..model.chain import chain_derivative, normalise_quaternions
+from ..model.chain import chain_derivative
 
 # Dormand–Prince 5(4) tableau, as in scipy.integrate.RK45 (FSAL: stage 7 is f(t + h, y_new)).
 _C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -122,11 +122,7 @@ def dopri5_period(x, tau, t0, dt, h_abs, rtol, atol, links, joints, work, out):
         for i in range(n):
             y[i] = y_new[i]
             k1[i] = k7[i]
-    normalise_quaternions(out, joints.shape[0])
-    for i in range(n):
-        if not np.isfinite(out[i]):
-            return NOT_FINITE, h_abs, nfev
-    return OK, h_abs, nfev
+    return end_status(out, joints.shape[0]), h_abs, nfev
 
 
 @njit(cache=True, error_model='numpy')
@@ -159,8 +155,4 @@ def rk4_period(x, tau, dt, substeps, links, joints, work, out):
         chain_derivative(arg, tau, links, joints, k4)
         for i in range(n):
             y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    normalise_quaternions(out, joints.shape[0])
-    for i in range(n):
-        if not np.isfinite(out[i]):
-            return NOT_FINITE, 4 * substeps
-    return OK, 4 * substeps
+    return end_status(out, joints.shape[0]), 4 * substeps

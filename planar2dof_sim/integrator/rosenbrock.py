@@ -24,10 +24,10 @@ import math
 from numba import njit
 import numpy as np
 
-from .step_control import (initial_step, MEMORY_FACTOR_STEP, MEMORY_HAS_JACOBIAN,
-                           MEMORY_JACOBIAN_TIME, MEMORY_STEP, NOT_FINITE, OK, step_factor,
+from .step_control import (end_status, initial_step, MEMORY_FACTOR_STEP, MEMORY_HAS_JACOBIAN,
+                           MEMORY_JACOBIAN_TIME, MEMORY_STEP, NOT_FINITE, step_factor,
                            STEP_TOO_SMALL)
-from ..model.chain import chain_derivative, normalise_quaternions
+from ..model.chain import chain_derivative
 from ..model.rigid_link import STATE_SIZE
 
 # The same for the Rosenbrock–W pair: its error estimate is O(h³).
@@ -239,8 +239,4 @@ def rosw_period(x, tau, t0, dt, rtol, atol, links, joints, work, memory, out):
             chain_derivative(y, tau, links, joints, f0)
             nfev += 1
     memory[MEMORY_STEP] = h_abs
-    normalise_quaternions(out, joints.shape[0])
-    for i in range(n):
-        if not np.isfinite(out[i]):
-            return NOT_FINITE, nfev
-    return OK, nfev
+    return end_status(out, joints.shape[0]), nfev

@@ -23,7 +23,7 @@ the memory one period leaves the next.
 from numba import njit
 import numpy as np
 
-from ..model.chain import chain_derivative
+from ..model.chain import chain_derivative, normalise_quaternions
 
 #: Status codes of the compiled period integrators.
 OK, STEP_TOO_SMALL, NOT_FINITE = 0, 1, 2
@@ -39,6 +39,22 @@ SAFETY, MIN_FACTOR, MAX_FACTOR, EXPONENT = 0.9, 0.2, 10.0, -1.0 / 5.0
 #: iteration matrix [s] (0: none).
 MEMORY_STEP, MEMORY_HAS_JACOBIAN, MEMORY_JACOBIAN_TIME, MEMORY_FACTOR_STEP = 0, 1, 2, 3
 MEMORY_SIZE = 4
+
+
+@njit(cache=True, error_model='numpy')
+def end_status(out, n_links):
+    """
+    Finish a period's end state in place: normalise its quaternions; return its status.
+
+    :param out: the state at the period's end
+    :param n_links: links of the chain (one quaternion each)
+    :return: OK, or NOT_FINITE when an entry is NaN or infinite
+    """
+    normalise_quaternions(out, n_links)
+    for i in range(out.size):
+        if not np.isfinite(out[i]):
+            return NOT_FINITE
+    return OK
 
 
 @njit(cache=True, error_model='numpy')
