@@ -61,7 +61,8 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
     assert sorted(joint_states(bag)) == list(range(steps))
     pairs = published_and_recorded(bag, logs)
     assert pairs['/joint_states'][0] >= steps
-    assert all(published == recorded for published, recorded in pairs.values()), pairs
+    short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
+    assert not short, f'(published, recorded) differ: {short}'
     # Memory: after the first tenth of the run the recorder's RSS may not keep growing.
     assert len(samples) > 10
     warm = samples[len(samples) // 10][1]
