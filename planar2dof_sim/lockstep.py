@@ -67,19 +67,20 @@ class StepReply:
     states they go with, which takes it off the loop's critical path. With a ``window`` of
     W, one message covers the W steps w·W … w·W + W − 1 (the planner's setpoint windows):
     it is made and sent once, when the first step it covers is due. Nothing is sent until
-    the publisher has had its required subscribers once (start-up: the plant's re-send
-    brings the step back once they have matched); after that a subscriber that dies does
-    not silence the answers the others still need.
+    ``ready()`` has been true once (start-up: the publisher's subscribers have matched; the
+    plant's re-send brings the step back then); after that a subscriber that dies does not
+    silence the answers the others still need.
 
     :param publisher: rclpy publisher of the answers
-    :param required_subscribers: subscriber count to wait for before answering
+    :param ready: callable() -> bool, whether the subscribers to wait for are there (a
+        :class:`planar2dof_sim.subscriber_gate.SubscriberGate`'s ``ready``)
     :param lookahead: steps answered ahead of the one asked for [steps]
     :param window: steps covered by one message [steps]
     """
 
-    def __init__(self, publisher, required_subscribers, lookahead=0, window=1):
+    def __init__(self, publisher, ready, lookahead=0, window=1):
         self.publisher = publisher
-        self.required_subscribers = required_subscribers
+        self.ready = ready
         self.lookahead = lookahead
         self.window = window
         self.last_step = -1
@@ -98,8 +99,7 @@ class StepReply:
             starts at that step
         :return: whether a message was published
         """
-        if not self.published and (
-                self.publisher.get_subscription_count() < self.required_subscribers):
+        if not self.published and not self.ready():
             return False
         first, last = step // self.window, (step + self.lookahead) // self.window
         if step <= self.last_step:  # a repeat: everything it asks for again, if still held

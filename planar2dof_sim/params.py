@@ -289,7 +289,8 @@ SCHEMA = {spec.name: spec for spec in (
               'sim-time interval of the /visualization_markers array (rounded to whole '
               'control periods)', minimum=0.0, minimum_inclusive=False),
     ParamSpec('wait_for_recorder', False, '',
-              'publishers wait for one more subscriber (the recorder) before the run starts',
+              'publishers wait for the recorder (the node publishing recorder/progress) to '
+              'subscribe before their first message',
               choices=(True, False)),
     ParamSpec('integrator.method', integration_methods.DEFAULT_METHOD, '',
               "scipy solve_ivp method (RK45 as the paper's ode45; Radau, BDF, LSODA stiff) or "

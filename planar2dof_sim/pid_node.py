@@ -34,6 +34,7 @@ from . import interface, lockstep, params
 from .node_main import run, Throttle
 from .pid import GAIN_FIELDS, PidController, PidGains
 from .ros_params import NodeParameters
+from .subscriber_gate import SubscriberGate
 
 #: States kept while their setpoints have not come (10 s at 1 kHz) [messages].
 PENDING_STATES = 10000
@@ -78,7 +79,8 @@ class JointPid(Node):
                                          interface.EFFORT_COMMANDS.name,
                                          interface.EFFORT_COMMANDS.qos)
         # The plant, and the recorder when there is one, must hear every command.
-        self.reply = lockstep.StepReply(commands, 1 + int(values['wait_for_recorder']))
+        self.reply = lockstep.StepReply(
+            commands, SubscriberGate(self, commands, 1, values['wait_for_recorder']).ready)
         self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
                                  self._on_state, interface.JOINT_STATES.qos)
         self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,

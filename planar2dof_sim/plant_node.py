@@ -52,6 +52,7 @@ from .messages import StepMessages
 from .node_main import bounded_spin, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters, run_values
+from .subscriber_gate import REPORT_AFTER, SubscriberGate
 
 #: Words before the achieved step rate in the run-complete line (benchmarks read it).
 STEPS_PER_SECOND = 'control steps per wall-clock second'
@@ -142,6 +143,8 @@ class Plant(Node):
             self.create_subscription(
                 interface.RECORDER_PROGRESS.type, interface.RECORDER_PROGRESS.name,
                 self._on_recorder_progress, interface.RECORDER_PROGRESS.qos)
+        self._start_gates = self._gates()
+        self._reported_wait = time.monotonic()
         self._start_timer = self.create_timer(WATCH_PERIOD, self._try_start)
         self._step_started = time.monotonic()
         self._watch_timer = None
@@ -193,29 +196,43 @@ class Plant(Node):
                 interface.DIAGNOSTICS] + [
             interface.reaction_topic(name) for name in self.joint_names]
 
-    def _required_subscribers(self, topic_name):
-        recorder = 1 if self.values['wait_for_recorder'] else 0
-        if topic_name == interface.JOINT_STATES.name:
-            return self.controllers + recorder
-        if topic_name == interface.CLOCK.name:
-            return int(self.controllers > 0) + recorder  # the planner
-        if topic_name in (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
-                          interface.ROBOT_DESCRIPTION.name, interface.DIAGNOSTICS.name):
-            return 0  # latched, or nothing a run waits for
-        return recorder
+    def _gates(self):
+        """Return a SubscriberGate per topic whose subscribers a run waits for."""
+        recorder = self.values['wait_for_recorder']
+        latched = (interface.RUN_COMPLETE.name, interface.RUN_PARAMETERS.name,
+                   interface.ROBOT_DESCRIPTION.name, interface.DIAGNOSTICS.name)
+
+        def others(topic_name):
+            if topic_name == interface.JOINT_STATES.name:
+                return self.controllers
+            if topic_name == interface.CLOCK.name:
+                return int(self.controllers > 0)  # the planner
+            return 0
+
+        return [SubscriberGate(self, publisher, others(name), recorder)
+                for name, publisher in self._topic_publishers.items() if name not in latched]
+
+    def _missing_for_start(self):
+        """Return what the run still waits for before step 0, as words ('' for nothing)."""
+        controllers = self.count_publishers(interface.EFFORT_COMMANDS.name)
+        if self.controllers and controllers < self.controllers:
+            return (f'{controllers} of {self.controllers} controller nodes publish '
+                    f'{interface.EFFORT_COMMANDS.name} (plant.wait_for_controllers)')
+        if self.controllers and self.count_publishers(interface.SETPOINT.name) < 1:
+            return f'no planner publishes {interface.SETPOINT.name}'
+        # Matched, not only discovered: a reliable writer delivers to a reader it matched.
+        return next(filter(None, (gate.missing() for gate in self._start_gates)), '')
 
     def _try_start(self):
         # A run that waits for its controllers starts once they and the planner are there
         # (a controller node may drive one joint or all): a run that began before discovery
         # finished would spend its first seconds uncontrolled. Then it re-sends step 0 until
         # every joint has answered it.
-        if self.controllers and (
-                self.count_publishers(interface.EFFORT_COMMANDS.name) < self.controllers
-                or self.count_publishers(interface.SETPOINT.name) < 1):
-            return
-        # Matched, not only discovered: a reliable writer delivers to a reader it matched.
-        if any(self._matched[name] < self._required_subscribers(name)
-               for name in self._topic_publishers):
+        missing = self._missing_for_start()
+        if missing:
+            if time.monotonic() - self._reported_wait >= REPORT_AFTER:
+                self._reported_wait = time.monotonic()
+                self.get_logger().info(f'plant: waiting before step 0: {missing}')
             return
         self._start_timer.cancel()
         self.started = True

@@ -34,6 +34,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from . import assembly, interface, lockstep, params
 from .node_main import run
 from .ros_params import NodeParameters
+from .subscriber_gate import SubscriberGate
 
 #: Sampling interval of the latched plan [s].
 PLAN_SAMPLING = 0.01
@@ -57,8 +58,8 @@ class Trajectory(Node):
         # re-send of step 0. The window holding step k + 1 goes out by step k: the PIDs hold
         # its setpoint when the state of k + 1 arrives, so the planner is off the lockstep's
         # critical path.
-        self.reply = lockstep.StepReply(setpoints, 1 + int(self.values['wait_for_recorder']),
-                                        lookahead=1, window=self.window)
+        gate = SubscriberGate(self, setpoints, 1, self.values['wait_for_recorder'])
+        self.reply = lockstep.StepReply(setpoints, gate.ready, lookahead=1, window=self.window)
         self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
                                            interface.PLAN.qos)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,

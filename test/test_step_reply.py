@@ -23,15 +23,15 @@ from planar2dof_sim.lockstep import StepReply
 
 
 class RecordingPublisher:
-    """Publisher double: keeps what is published and reports a subscriber count."""
+    """Publisher double: keeps what is published; its subscribers are there or not."""
 
-    def __init__(self, subscribers=1):
-        self.subscribers = subscribers
+    def __init__(self, subscribed=True):
+        self.subscribed = subscribed
         self.sent = []
 
-    def get_subscription_count(self):
-        """Return the subscriber count the test set."""
-        return self.subscribers
+    def ready(self):
+        """Return whether the test made the subscribers be there."""
+        return self.subscribed
 
     def publish(self, message):
         """Keep the message."""
@@ -53,7 +53,7 @@ class Maker:
 def test_a_repeat_resends_the_same_message_without_making_it_again():
     """Prove the PID case (no lookahead): each step is made once; a repeat sends it again."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1)
+    reply = StepReply(publisher, publisher.ready)
     for step in (0, 0, 1, 1, 1, 2):
         assert reply.answer(step, make)
     assert make.made == [0, 1, 2]
@@ -64,7 +64,7 @@ def test_a_repeat_resends_the_same_message_without_making_it_again():
 def test_skipped_steps_are_never_made():
     """Prove a jump (a controller restarted mid-run) makes only the step asked for."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1)
+    reply = StepReply(publisher, publisher.ready)
     reply.answer(3, make)
     reply.answer(7, make)
     assert make.made == [3, 7] and [m[0] for m in publisher.sent] == [3, 7]
@@ -73,7 +73,7 @@ def test_skipped_steps_are_never_made():
 def test_lookahead_sends_the_next_step_once_and_repeats_send_both():
     """Prove the planner case: step k brings k + 1 along; a repeat of k sends k and k + 1."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1, lookahead=1)
+    reply = StepReply(publisher, publisher.ready, lookahead=1)
     reply.answer(0, make)  # the first answer: steps 0 and 1
     reply.answer(1, make)  # step 1 went out already: only 2
     reply.answer(1, make)  # the plant re-sent step 1: 1 and 2 again, not remade
@@ -86,7 +86,7 @@ def test_lookahead_sends_the_next_step_once_and_repeats_send_both():
 def test_an_old_step_arriving_late_sends_only_what_is_still_held():
     """Prove a stale repeat neither fails nor remakes a step already dropped."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1, lookahead=1)
+    reply = StepReply(publisher, publisher.ready, lookahead=1)
     for step in (0, 1, 2):
         reply.answer(step, make)
     sent = len(publisher.sent)
@@ -94,21 +94,21 @@ def test_an_old_step_arriving_late_sends_only_what_is_still_held():
     assert make.made == [0, 1, 2, 3] and len(publisher.sent) == sent
 
 
-def test_nothing_is_sent_before_the_required_subscribers_matched_once():
+def test_nothing_is_sent_before_the_subscribers_were_there_once():
     """Prove the start-up wait, and that a subscriber lost later does not silence answers."""
-    publisher, make = RecordingPublisher(subscribers=1), Maker()
-    reply = StepReply(publisher, 2)
+    publisher, make = RecordingPublisher(subscribed=False), Maker()
+    reply = StepReply(publisher, publisher.ready)
     assert not reply.answer(0, make) and publisher.sent == [] and make.made == []
-    publisher.subscribers = 2
+    publisher.subscribed = True
     assert reply.answer(0, make)
-    publisher.subscribers = 1
+    publisher.subscribed = False
     assert reply.answer(1, make) and [m[0] for m in publisher.sent] == [0, 1]
 
 
 def test_a_window_is_made_once_and_sent_one_step_before_it_begins():
     """Prove the windowed planner: step k brings the window of k + 1 only when it starts."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1, lookahead=1, window=4)
+    reply = StepReply(publisher, publisher.ready, lookahead=1, window=4)
     sent_after = []
     for step in range(9):
         reply.answer(step, make)
@@ -122,7 +122,7 @@ def test_a_window_is_made_once_and_sent_one_step_before_it_begins():
 def test_a_repeat_resends_every_window_it_covers():
     """Prove a re-sent step brings back its own window and the next one it looks into."""
     publisher, make = RecordingPublisher(), Maker()
-    reply = StepReply(publisher, 1, lookahead=1, window=4)
+    reply = StepReply(publisher, publisher.ready, lookahead=1, window=4)
     for step in (0, 1, 2, 3, 3, 5, 5):
         reply.answer(step, make)
     assert make.made == [0, 4]
