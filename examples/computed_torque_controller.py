@@ -45,6 +45,7 @@ from computed_torque import ComputedTorqueLaw, RigidTwoLinkArm
 from planar2dof_sim import interface, lockstep, params
 from planar2dof_sim.node_main import run, Throttle
 from planar2dof_sim.ros_params import NodeParameters, run_values
+from planar2dof_sim.subscriber_gate import SubscriberGate
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -136,7 +137,8 @@ class ComputedTorqueController(Node):
                                          interface.EFFORT_COMMANDS.name,
                                          interface.EFFORT_COMMANDS.qos)
         # The plant, and the recorder when the run is recorded, must hear every command.
-        self.reply = lockstep.StepReply(commands, 1 + int(values['wait_for_recorder']))
+        self.reply = lockstep.StepReply(
+            commands, SubscriberGate(self, commands, 1, values['wait_for_recorder']).ready)
         self.create_subscription(interface.JOINT_STATES.type, interface.JOINT_STATES.name,
                                  self._on_state, interface.JOINT_STATES.qos)
         self.create_subscription(interface.SETPOINT.type, interface.SETPOINT.name,

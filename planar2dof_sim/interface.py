@@ -128,6 +128,11 @@ DIAGNOSTICS = Topic('diagnostics', DiagnosticArray, STREAM_QOS, 'all nodes', 'on
 RECORDER_PROGRESS = Topic('recorder/progress', Clock, LATCHED_QOS, 'recorder',
                           'every 20 ms of wall time while it records',
                           'stamp of the newest /clock message written to the bag')
+#: Not recorded either: a reliable volatile reader drops what a writer sent before the
+#: reader matched it too, so a plant waits until the recorder's readers have matched.
+RECORDER_MATCHED = Topic('recorder/matched', String, LATCHED_QOS, 'recorder',
+                         'latched, on every change',
+                         'publishers each recorded topic has matched, YAML {topic: count}')
 
 
 def reaction_topic(joint_name):

@@ -43,6 +43,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from std_msgs.msg import Bool, String
+import yaml
 
 from . import assembly, interface, lockstep, params
 from .commands import CommandGate, SAFE_TORQUE
@@ -139,10 +140,15 @@ class Plant(Node):
         # The newest step the recorder wrote, and when it last moved (wall time [s]).
         self.recorded_step, self._recorder_moved = 0, None
         self.recorder_ignored = not self.values['wait_for_recorder']
+        # The recorder's own count of the publishers its readers matched, once it reported.
+        self._recorder_matched = None
         if not self.recorder_ignored:
             self.create_subscription(
                 interface.RECORDER_PROGRESS.type, interface.RECORDER_PROGRESS.name,
                 self._on_recorder_progress, interface.RECORDER_PROGRESS.qos)
+            self.create_subscription(
+                interface.RECORDER_MATCHED.type, interface.RECORDER_MATCHED.name,
+                self._on_recorder_matched, interface.RECORDER_MATCHED.qos)
         self._start_gates = self._gates()
         self._reported_wait = time.monotonic()
         self._start_timer = self.create_timer(WATCH_PERIOD, self._try_start)
@@ -221,7 +227,24 @@ class Plant(Node):
         if self.controllers and self.count_publishers(interface.SETPOINT.name) < 1:
             return f'no planner publishes {interface.SETPOINT.name}'
         # Matched, not only discovered: a reliable writer delivers to a reader it matched.
-        return next(filter(None, (gate.missing() for gate in self._start_gates)), '')
+        return next(filter(None, (gate.missing() for gate in self._start_gates)), '') or (
+            self._recorder_lacks())
+
+    def _recorder_lacks(self):
+        """Return which publishers the recorder's readers still lack, as words ('' for none)."""
+        if not self.values['wait_for_recorder']:
+            return ''
+        if self._recorder_matched is None:
+            return f'no report from the recorder yet ({interface.RECORDER_MATCHED.name})'
+        wanted = {gate.publisher.topic_name: 1 for gate in self._start_gates}
+        if self.controllers:
+            wanted[self.resolve_topic_name(interface.SETPOINT.name)] = 1
+            wanted[self.resolve_topic_name(interface.EFFORT_COMMANDS.name)] = self.controllers
+        for topic, count in wanted.items():
+            matched = self._recorder_matched.get(topic, count)  # one it does not record: none
+            if matched < count:
+                return f'the recorder has matched {matched} of {count} publishers of {topic}'
+        return ''
 
     def _try_start(self):
         # A run that waits for its controllers starts once they and the planner are there
@@ -295,6 +318,14 @@ class Plant(Node):
         return ((self.free_running or self.gate.ready(self.step))
                 and (self.recorder_ignored or self.step - self.recorded_step < RECORDER_LAG)
                 and (self.lockstep or self.clock.due(self.step, now)))
+
+    def _on_recorder_matched(self, msg):
+        try:
+            report = yaml.safe_load(msg.data)
+        except yaml.YAMLError:
+            report = None
+        if isinstance(report, dict):
+            self._recorder_matched = report
 
     def _on_recorder_progress(self, msg):
         self.recorded_step = lockstep.stamp_step(msg.clock, self.dt)

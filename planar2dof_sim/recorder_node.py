@@ -23,7 +23,10 @@ bag stores the table's QoS as the offered profile, so a replay reaches the same 
 Once every subscription exists it logs ``recorder ready: <bag path>``. What it publishes is
 its progress (``/recorder/progress``: the stamp of the newest /clock message it wrote, every
 :data:`PROGRESS_PERIOD` of wall time), so that a plant can wait for a recorder that falls
-behind instead of overrunning the publishers' history.
+behind instead of overrunning the publishers' history, and, latched, how many publishers
+each of its subscriptions has matched (``/recorder/matched``): a reliable volatile reader
+drops what a writer sent before the reader matched that writer, even once the writer has
+matched the reader, so a plant waits for both sides before step 0.
 On SIGINT or SIGTERM it takes what its subscriptions still hold, finishes the bag and exits
 with status 0. Bad parameters are one error line and exit status 2, before any bag exists.
 
@@ -59,9 +62,12 @@ import time
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock
 from rclpy.clock import ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
+from std_msgs.msg import String
+import yaml
 
 from . import interface
 from .bag import writer as bag_writer
@@ -160,6 +166,7 @@ class Recorder(Node):
         self._bag = None
         self._closed = False
         self._recorded = {}  # fully qualified name: (topic, subscription), in parameter order
+        self._matched = {}  # fully qualified name: publishers its subscription matched
         self._clock_name = self.resolve_topic_name(interface.CLOCK.name)
         self._newest_clock = None  # CDR bytes of the newest clock message written
         self._progress_sent = None
@@ -268,14 +275,21 @@ class Recorder(Node):
                 raise ParameterError(f'bag_path = {bag_path!r} already exists; refusing to '
                                      'overwrite it: give a new directory') from None
             raise ParameterError(f'bag_path = {bag_path!r} cannot be created: {error}') from None
+        self._matched_report = self.create_publisher(interface.RECORDER_MATCHED.type,
+                                                     interface.RECORDER_MATCHED.name,
+                                                     interface.RECORDER_MATCHED.qos)
         for topic in topics:
             name = self.resolve_topic_name(topic.name)
             self._bag.add_topic(name, topic.type_name,
                                 bag_writer.QosDescription.from_rclpy(topic.qos))
+            self._matched[name] = 0
             subscription = self.create_subscription(
                 topic.type, topic.name, functools.partial(self._receive, name),
-                self._subscription_qos(topic.qos), raw=True)
+                self._subscription_qos(topic.qos), raw=True,
+                event_callbacks=SubscriptionEventCallbacks(
+                    matched=functools.partial(self._on_matched, name)))
             self._recorded[name] = (topic, subscription)
+        self._report_matched()
         # Wall time, also when the node runs on sim time: the bound is on what a crash loses.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(flush_interval, self._bag.flush, clock=steady)
@@ -316,6 +330,15 @@ class Recorder(Node):
         self._bag.write(topic, cdr_bytes, now_ns, now_ns)
         if topic == self._clock_name:
             self._newest_clock = cdr_bytes
+
+    def _on_matched(self, topic, info):
+        """Keep the publishers one subscription has matched, and say so."""
+        self._matched[topic] = info.current_count
+        self._report_matched()
+
+    def _report_matched(self):
+        """Publish (latched) how many publishers each recorded topic has matched."""
+        self._matched_report.publish(String(data=yaml.safe_dump(self._matched)))
 
     def _publish_progress(self):
         """Publish the stamp of the newest /clock written, when it changed."""

@@ -263,15 +263,16 @@ def test_signal_finishes_a_complete_bag(signum, domain_id, tmp_path, start_recor
         publishers['/clock'].publish(clock)
     for name, publisher in publishers.items():
         assert publisher.wait_for_all_acked(RclpyDuration(seconds=DDS_TIMEOUT_S)), name
-    # It publishes nothing but what every node has (/rosout, /parameter_events) and its
-    # progress, which a plant waits for.
+    # It publishes nothing but what every node has (/rosout, /parameter_events), its
+    # progress and its readers' matches, which a plant waits for.
     # The by-node queries raise for a node not discovered yet, hence the name check first.
     domain.spin_until(lambda: 'recorder' in node.get_node_names() and len(
         node.get_subscriber_names_and_types_by_node('recorder', '/')) >= len(TOPICS),
         'the recorder subscriptions in the graph')
     assert {name for name, _ in node.get_publisher_names_and_types_by_node(
         'recorder', '/')} <= {'/rosout', '/parameter_events',
-                              interface.resolve(interface.RECORDER_PROGRESS.name)}
+                              interface.resolve(interface.RECORDER_PROGRESS.name),
+                              interface.resolve(interface.RECORDER_MATCHED.name)}
 
     recorder.process.send_signal(signum)
     assert recorder.wait(EXIT_TIMEOUT_S) == 0, recorder.output
