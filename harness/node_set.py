@@ -96,6 +96,26 @@ def start_pid(j, common, env, logs, name=None, joint_name=None):
                  env, logs)
 
 
+def parameter_files(arguments):
+    """
+    Return (the ``--params-file FILE`` pairs, the other arguments) of a node's arguments.
+
+    rcl applies parameter assignments in the order given, a file's ``/**`` section like a
+    ``-p``: a file after the harness's ``-p wait_for_recorder:=true`` would undo it (a whole
+    parameter set says false) and start the run without the recorder. A file is the base of
+    a run, so it goes first and every ``-p`` overrides it, as in launch.sh.
+    """
+    files, others = [], []
+    arguments = list(arguments)
+    while arguments:
+        argument = arguments.pop(0)
+        if argument == '--params-file':
+            files += [argument, arguments.pop(0)]
+        else:
+            others.append(argument)
+    return files, others
+
+
 def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True,
                  controllers=None, namespace=None, joint_names=('joint1', 'joint2')):
     """
@@ -119,8 +139,10 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     logs.mkdir()
     env = node_environment(domain_id)
     moved = ['-r', f'__ns:=/{namespace.strip("/")}'] if namespace else []
-    common = moved + ['-p', 'plant.mode:=lockstep', '-p', f'run_duration:={RUN_DURATION}',
-                      '-p', f'wait_for_recorder:={str(record).lower()}'] + list(extra)
+    files, extra = parameter_files(extra)
+    common = moved + files + [
+        '-p', 'plant.mode:=lockstep', '-p', f'run_duration:={RUN_DURATION}',
+        '-p', f'wait_for_recorder:={str(record).lower()}'] + extra
     processes = {}
     if record:
         processes['recorder'] = start('recorder', ['recorder', '--ros-args'] + moved + [

@@ -231,8 +231,9 @@ def six_joint_run(tmp_path_factory):
     parameter_file = folder / 'params.yaml'
     parameter_file.write_text(params.ros_parameter_file(values), encoding='utf-8')
     names = read_urdf_file(urdf).joint_names
-    bag, codes, logs = run_node_set(folder, 230, ['--params-file', str(parameter_file)],
-                                    joint_names=names)
+    bag, codes, logs = run_node_set(
+        folder, 230, ['--params-file', str(parameter_file), '-p', f'run_duration:={RUN_DURATION}'],
+        joint_names=names)
     assert all(code == 0 for code in codes.values()), (codes, logs)
     urdf.unlink()
     return bag, values

@@ -49,11 +49,9 @@ def test_a_tuned_file_runs_the_node_set_and_tracks_better_than_the_defaults(tmp_
     # Trials ran the studies' ROSW; the launched plant keeps the run's own integrator.
     assert tuned_values['integrator.method'] == params.SCHEMA['integrator.method'].default
     runs = {}
-    # The tuned file is a whole parameter set: its wait_for_recorder = false, given after
-    # the harness's true, would start the run without waiting for the recorder to match,
-    # racing its discovery (a bag missing the run's start). A later assignment wins.
-    tuned_flags = ['--params-file', str(out), '-p', 'wait_for_recorder:=true']
-    for domain, (name, extra) in enumerate((('tuned', tuned_flags), ('defaults', [])),
+    # The harness puts the file first: its own -p (lockstep, the recorder waited for) win.
+    for domain, (name, extra) in enumerate((('tuned', ['--params-file', str(out)]),
+                                            ('defaults', [])),
                                            start=180):
         folder = tmp_path / name
         folder.mkdir()
