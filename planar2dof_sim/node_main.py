@@ -87,11 +87,13 @@ class Throttle:
     Let an event through at most once per period of wall time (throttled reports).
 
     :param period: shortest interval between two events [s]
+    :param wait_first: hold the first event back for a period too (a wait is reported only
+        once it has lasted that long)
     """
 
-    def __init__(self, period=1.0):
+    def __init__(self, period=1.0, wait_first=False):
         self.period = period
-        self._last = None
+        self._last = time.monotonic() if wait_first else None
 
     def ready(self):
         """Return whether the period has passed since the last event let through."""

@@ -150,7 +150,7 @@ class Plant(Node):
                 interface.RECORDER_MATCHED.type, interface.RECORDER_MATCHED.name,
                 self._on_recorder_matched, interface.RECORDER_MATCHED.qos)
         self._start_gates = self._gates()
-        self._reported_wait = time.monotonic()
+        self._wait_report = Throttle(REPORT_AFTER, wait_first=True)
         self._start_timer = self.create_timer(WATCH_PERIOD, self._try_start)
         self._step_started = time.monotonic()
         self._watch_timer = None
@@ -253,8 +253,7 @@ class Plant(Node):
         # every joint has answered it.
         missing = self._missing_for_start()
         if missing:
-            if time.monotonic() - self._reported_wait >= REPORT_AFTER:
-                self._reported_wait = time.monotonic()
+            if self._wait_report.ready():
                 self.get_logger().info(f'plant: waiting before step 0: {missing}')
             return
         self._start_timer.cancel()

@@ -27,6 +27,7 @@ import sys
 import time
 
 from harness.node_set import node_environment
+from planar2dof_sim import node_main
 from planar2dof_sim.node_main import LAUNCHER_PID_VARIABLE
 
 DOMAIN_ID = 170
@@ -242,3 +243,19 @@ def test_the_launcher_s_exit_stops_the_node_like_a_signal(tmp_path):
     assert status == 0, text
     assert f'launcher {launcher.pid} is gone; stopping' in text, text
     assert elapsed < 1.0, f'the node exited {elapsed:.2f} s after the launcher'
+
+
+def test_a_throttle_lets_one_event_through_per_period_the_first_at_once_or_after_one(
+        monkeypatch):
+    """Prove Throttle's timing on a stepped monotonic clock, with and without wait_first."""
+    now = [100.0]
+    monkeypatch.setattr(node_main.time, 'monotonic', lambda: now[0])
+    throttles = {'at_once': node_main.Throttle(5.0),
+                 'held': node_main.Throttle(5.0, wait_first=True)}
+    passed = {name: [] for name in throttles}
+    for second in range(13):
+        now[0] = 100.0 + second
+        for name, throttle in throttles.items():
+            if throttle.ready():
+                passed[name].append(second)
+    assert passed == {'at_once': [0, 5, 10], 'held': [5, 10]}
