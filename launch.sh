@@ -32,6 +32,10 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none
                  _<NS> with --namespace)
   --namespace NS start every node in namespace /NS (-r __ns:=/NS): topics /NS/joint_states
                  …, sim time on /NS/clock, so node sets of several arms share a domain
+exit status: 0 the run completed and its bag holds every published message (a report that
+  could not be written is a warning); 1 the run failed (a node died or exited non-zero);
+  2 bad options or parameters; 3 the bag lacks messages that were published, or cannot be
+  read; 130 interrupted (SIGINT, SIGTERM)
 USAGE
 }
 mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace=''
@@ -205,18 +209,23 @@ reap
 
 if [ $record = 1 ]; then
   ln -sfn "$run_id" bags/latest
-  grep -h 'recorded ' "$logs/recorder.log" | sed 's/^.*\] //' || true
-  $(exe run_summary) "$bag" --params "$params_file" || status=1
+  grep -h 'recorded [0-9]' "$logs/recorder.log" | sed 's/^.*\] //' || true
+  # run_summary ends with the bag's completeness line; 3: messages missing, 1: unreadable.
+  summary_status=0
+  $(exe run_summary) "$bag" --params "$params_file" || summary_status=$?
+  if [ $summary_status != 0 ]; then
+    echo "launch.sh: the bag $bag is $([ $summary_status = 3 ] && echo 'short: messages that were published are missing (the bag short line above names them)' || echo 'unreadable')" >&2
+    [ $status = 0 ] && status=3
+  fi
   echo "bag: $bag (bags/latest)"
   if [ $report = 1 ]; then
     if $(exe report) "$bag" > "$logs/report.log" 2>&1; then
       grep -h '^report:' "$logs/report.log" >&2 || true
       echo "report: $bag/report.md (figures beside it)"
     else
-      # Its last line says why: the report's error line, or a crash's exception.
+      # A warning, not a failed run: the bag holds the run. Its last line says why.
       why=$(tail -n 1 "$logs/report.log")
-      echo "launch.sh: no report written for $bag: ${why:-the report printed nothing} (see $logs/report.log)" >&2
-      status=1
+      echo "launch.sh: WARNING: no report written for $bag: ${why:-the report printed nothing} (see $logs/report.log; the run and its bag are unaffected)" >&2
     fi
   fi
 fi

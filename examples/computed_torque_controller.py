@@ -43,7 +43,7 @@ import sys
 # computed_torque sits beside this file: Python puts a script's own folder on the path.
 from computed_torque import ComputedTorqueLaw, RigidTwoLinkArm
 from planar2dof_sim import interface, lockstep, params
-from planar2dof_sim.node_main import run, Throttle
+from planar2dof_sim.node_main import counted_publisher, run, Throttle
 from planar2dof_sim.ros_params import NodeParameters, run_values
 from planar2dof_sim.subscriber_gate import SubscriberGate
 from rcl_interfaces.msg import ParameterDescriptor
@@ -133,9 +133,7 @@ class ComputedTorqueController(Node):
         self.setpoints = {}  # step: (q_des [rad], qd_des [rad/s], qdd_des [rad/s²])
         self.unusable = 0
         self._throttle = Throttle()
-        commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
-                                         interface.EFFORT_COMMANDS.name,
-                                         interface.EFFORT_COMMANDS.qos)
+        commands = counted_publisher(self, interface.EFFORT_COMMANDS)
         # The plant, and the recorder when the run is recorded, must hear every command.
         self.reply = lockstep.StepReply(
             commands, SubscriberGate(self, commands, 1, values['wait_for_recorder']).ready)

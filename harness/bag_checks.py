@@ -14,6 +14,7 @@
 
 """Checks on recorded bags for the tests: the independent rosbags reader, field comparison."""
 
+from planar2dof_sim.bag.writer import BagWriter, QosDescription
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore
 from rosbags.typesys import Stores
@@ -52,3 +53,15 @@ def read_with_rosbags(path):
                 typestore.deserialize_cdr(raw, connection.msgtype))
             times.setdefault(connection.topic, []).append(time_ns)
     return messages, times, connections
+
+
+def write_bag(path, records):
+    """Write (topic, type name, log time [ns], CDR bytes) records by log time; return path."""
+    added = set()
+    with BagWriter(path) as writer:
+        for topic, type_name, log_time, data in sorted(records, key=lambda r: r[2]):
+            if topic not in added:
+                writer.add_topic(topic, type_name, QosDescription())
+                added.add(topic)
+            writer.write(topic, data, log_time)
+    return path

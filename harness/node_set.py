@@ -190,29 +190,22 @@ PER_STEP_TOPICS = ('/clock', '/joint_states', '/link_poses', '/link_momenta', '/
                    '/energy', '/joint1/reaction', '/joint2/reaction')
 
 
-def published_and_recorded(bag, logs):
+def published_and_recorded(bag):
     """
-    Return {topic: (published, recorded)} of a run's stream topics.
+    Return {topic: (published, recorded)} of every topic a node of the run reported.
 
-    Published counts come from the nodes' own last lines (plant: messages per topic with a
-    subscriber, which counts a re-sent step again; PIDs: commands; planner: setpoint
-    windows), recorded ones from the bag's index.
+    Published counts are the nodes' own (their published_counts reports in the bag: a
+    re-sent step counts again), recorded ones the bag's index.
     """
+    from planar2dof_sim.bag.completeness import bag_reports
     from planar2dof_sim.bag.writer import bag_message_counts
-    import re
-
-    def number(name, pattern):
-        return int(re.search(pattern, (logs / f'{name}.log').read_text()).group(1))
 
     counts = bag_message_counts(bag)
-    plant = number('plant', r'published (\d+) messages per topic')
-    pairs = {topic: (plant, counts.get(topic, 0)) for topic in PER_STEP_TOPICS}
-    pairs['/effort_commands'] = (
-        sum(number(f'pid{j}', r'published (\d+) commands') for j in (1, 2)),
-        counts.get('/effort_commands', 0))
-    pairs['/setpoint'] = (number('trajectory', r'published (\d+) setpoint messages'),
-                          counts.get('/setpoint', 0))
-    return pairs
+    published = {}
+    for topics in bag_reports(bag).values():
+        for topic, count in topics.items():
+            published[topic] = published.get(topic, 0) + count
+    return {topic: (count, counts.get(topic, 0)) for topic, count in published.items()}
 
 
 def max_error_deg(states, values):

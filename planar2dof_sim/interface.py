@@ -133,6 +133,12 @@ RECORDER_PROGRESS = Topic('recorder/progress', Clock, LATCHED_QOS, 'recorder',
 RECORDER_MATCHED = Topic('recorder/matched', String, LATCHED_QOS, 'recorder',
                          'latched, on every change',
                          'publishers each recorded topic has matched, YAML {topic: count}')
+#: What each node published, so that the recorder can tell a whole bag from a short one:
+#: every node of the set publishes it once, at its end, before it waits for acknowledgements.
+PUBLISHED_COUNTS = Topic('published_counts', String, LATCHED_QOS, 'every node of the set',
+                         "once, at the node's end",
+                         'messages the node published per topic, YAML {node: fully '
+                         'qualified node name, topics: {fully qualified topic: count}}')
 
 
 def reaction_topic(joint_name):
@@ -155,7 +161,7 @@ def all_topics(joints):
     names = joint_names(joints) if isinstance(joints, int) else list(joints)
     return [CLOCK, JOINT_STATES, EFFORT_COMMANDS, SETPOINT, PLAN, LINK_POSES, LINK_MOMENTA,
             END_EFFECTOR, ENERGY, MARKERS] + [reaction_topic(j) for j in names] + [
-            RUN_COMPLETE, RUN_PARAMETERS, ROBOT_DESCRIPTION, DIAGNOSTICS]
+            RUN_COMPLETE, RUN_PARAMETERS, ROBOT_DESCRIPTION, DIAGNOSTICS, PUBLISHED_COUNTS]
 
 
 def resolve(name, namespace='/'):

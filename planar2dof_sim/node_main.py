@@ -38,7 +38,12 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.experimental import EventsExecutor
+from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
+
+from . import interface
+from .published_counts import report_text
 
 
 #: Longest single wait of the executor [s] (see :func:`bounded_spin`).
@@ -102,6 +107,65 @@ class Throttle:
             return False
         self._last = now
         return True
+
+
+class CountedPublisher(Publisher):
+    """
+    An rclpy publisher that counts the messages it sent (see :func:`publish_counts`).
+
+    :ivar sent: messages published so far, re-sent ones included
+    """
+
+    def __init__(self, *args, **kwargs):
+        """Create the publisher (rclpy's arguments), with nothing sent yet."""
+        super().__init__(*args, **kwargs)
+        self.sent = 0
+
+    def publish(self, msg):
+        """Publish a message (an object or its CDR bytes) and count it."""
+        super().publish(msg)
+        self.sent += 1
+
+
+def counted_publisher(node, topic, **kwargs):
+    """
+    Return a :class:`CountedPublisher` of an interface topic (its type, name and QoS).
+
+    :param node: the rclpy node
+    :param topic: :class:`planar2dof_sim.interface.Topic`
+    :param kwargs: more keywords of ``Node.create_publisher`` (``event_callbacks``)
+    """
+    return node.create_publisher(topic.type, topic.name, topic.qos,
+                                 publisher_class=CountedPublisher, **kwargs)
+
+
+class PublishedCounts:
+    """
+    A node's report of what its counted publishers sent, on ``published_counts`` (latched).
+
+    The publisher is made when the node has been built, long before the report goes out at
+    the node's end, so that the recorder has matched it by then.
+    """
+
+    def __init__(self, node):
+        self.node = node
+        self._publisher = node.create_publisher(
+            interface.PUBLISHED_COUNTS.type, interface.PUBLISHED_COUNTS.name,
+            interface.PUBLISHED_COUNTS.qos)
+
+    def counts(self):
+        """Return {fully qualified topic: messages sent} of every counted publisher."""
+        counts = {}
+        for publisher in self.node.publishers:
+            if isinstance(publisher, CountedPublisher):
+                counts[publisher.topic_name] = counts.get(publisher.topic_name, 0) + (
+                    publisher.sent)
+        return counts
+
+    def publish(self):
+        """Publish the counts (see :mod:`planar2dof_sim.bag.completeness`)."""
+        self._publisher.publish(String(data=report_text(
+            self.node.get_fully_qualified_name(), self.counts())))
 
 
 def make_executor():
@@ -239,7 +303,8 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
     """
     Run a node until ``spin`` returns (after a stop request: see :func:`init`); return the status.
 
-    Once ``spin`` has returned, the node waits (:func:`flush_publishers`) until its
+    Once ``spin`` has returned, a node with counted publishers reports what they sent
+    (:class:`PublishedCounts`), then it waits (:func:`flush_publishers`) until its
     subscribers have what it published, so that nothing a recorder still needed is lost with
     the process. Then (or once ``spin`` raised) it has ``exit_deadline`` to tear down and
     exit: a node still alive then (a shutdown hang: one was seen twice in the tests) prints
@@ -271,8 +336,12 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
             if not getattr(error, 'logged', False):
                 print(f'{name}: {error}', file=sys.stderr)
             return EXIT_BAD_PARAMETER
+        counted = PublishedCounts(node) if any(
+            isinstance(publisher, CountedPublisher) for publisher in node.publishers) else None
         freeze_start_up_objects()
         status = spin(node) or 0
+        if counted is not None:
+            counted.publish()
         flush_publishers(node)
         return status
     finally:

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from . import interface, lockstep, params
-from .node_main import run, Throttle
+from .node_main import counted_publisher, run, Throttle
 from .pid import GAIN_FIELDS, PidController, PidGains
 from .ros_params import NodeParameters
 from .subscriber_gate import SubscriberGate
@@ -72,12 +72,8 @@ class JointPid(Node):
         self.last_setpoint = None
         self.bad_setpoints = 0
         self._throttle = Throttle()
-        self._diagnostics = self.create_publisher(interface.DIAGNOSTICS.type,
-                                                  interface.DIAGNOSTICS.name,
-                                                  interface.DIAGNOSTICS.qos)
-        commands = self.create_publisher(interface.EFFORT_COMMANDS.type,
-                                         interface.EFFORT_COMMANDS.name,
-                                         interface.EFFORT_COMMANDS.qos)
+        self._diagnostics = counted_publisher(self, interface.DIAGNOSTICS)
+        commands = counted_publisher(self, interface.EFFORT_COMMANDS)
         # The plant, and the recorder when there is one, must hear every command.
         self.reply = lockstep.StepReply(
             commands, SubscriberGate(self, commands, 1, values['wait_for_recorder']).ready)

@@ -50,7 +50,7 @@ from .commands import CommandGate, SAFE_TORQUE
 from .integrator import NonFiniteStateError
 from .markers import ArmMarkers
 from .messages import StepMessages
-from .node_main import bounded_spin, run, Throttle
+from .node_main import bounded_spin, counted_publisher, run, Throttle
 from .pacing import CommandAges, PeriodStatistics, RateMeter, StepClock
 from .ros_params import NodeParameters, run_values
 from .subscriber_gate import REPORT_AFTER, SubscriberGate
@@ -76,13 +76,14 @@ RECORDER_TIMEOUT = 5.0
 class Plant(Node):
     """The simulated arm as a ROS node (see the module docstring for the timing)."""
 
-    def __init__(self, args=None):
+    def __init__(self, args=None, **node_options):
         """
         Declare and check the parameters, build the model, set up the topics.
 
         :param args: the process's arguments (None: ``sys.argv``), read for the run's values
+        :param node_options: keywords of ``rclpy.node.Node`` (``context``)
         """
-        super().__init__('plant')
+        super().__init__('plant', **node_options)
         # Its own parameters, then every value of the run (the other nodes' from the same
         # parameter file and -p list): /run_parameters, the URDF and the effort limits.
         own = NodeParameters(self, params.NODE_PARAMETERS['plant']).values
@@ -127,10 +128,13 @@ class Plant(Node):
         own_topics = self._own_topics()
         self._matched = {topic.name: 0 for topic in own_topics}
         self._topic_publishers = {
-            topic.name: self.create_publisher(
-                topic.type, topic.name, topic.qos, event_callbacks=PublisherEventCallbacks(
-                    matched=lambda info, name=topic.name: self._on_matched(name, info)))
+            topic.name: counted_publisher(self, topic, event_callbacks=PublisherEventCallbacks(
+                matched=lambda info, name=topic.name: self._on_matched(name, info)))
             for topic in own_topics}
+        # A recorded run publishes every topic from step 0 on, whatever the matched events
+        # said so far: they reach the executor after the middleware matched, and a plant
+        # that trusted them at step 0 sent the recorder no step 0 of /link_poses & co.
+        self._publish_all = self.values['wait_for_recorder']
         self._reaction_names = [interface.reaction_topic(name).name for name in self.joint_names]
         # The device's description, latched from the start: a viewer needs no run to see it.
         self._topic_publishers[interface.ROBOT_DESCRIPTION.name].publish(
@@ -482,8 +486,8 @@ class Plant(Node):
         wall = now - self.rate.start
         self.get_logger().info(f'plant: run complete at t = {self.step * self.dt:.3f} s '
                                f'({self.step} steps): {angles}; published {self.published} '
-                               'messages per topic with a subscriber, '
-                               f'{self.marker_arrays} marker arrays; '
+                               f'states (re-sent ones included), {self.marker_arrays} '
+                               'marker arrays; '
                                f'{STEPS_PER_SECOND} {self.step / wall:.1f}, real-time factor '
                                f'{self.rate.overall(now, self.step * self.dt):.3f}')
         if self.period_clock is not None:
@@ -535,8 +539,15 @@ class Plant(Node):
         self._matched[topic_name] = info.current_count
 
     def _listened(self, topic_name):
-        """Return the publisher of one of the plant's topics if it has a subscriber, else None."""
-        return self._topic_publishers[topic_name] if self._matched[topic_name] else None
+        """
+        Return the publisher of one of the plant's topics if its message is due, else None.
+
+        Due in a recorded run always, else once a subscriber has matched (as far as the
+        executor has told): a viewer that subscribes later misses what came before anyway.
+        """
+        if self._publish_all or self._matched[topic_name]:
+            return self._topic_publishers[topic_name]
+        return None
 
     def farewell(self):
         """Return the line printed at exit (the plant logs its own end of run)."""

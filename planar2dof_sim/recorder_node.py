@@ -69,7 +69,7 @@ from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 import yaml
 
-from . import interface
+from . import interface, published_counts
 from .bag import writer as bag_writer
 from .node_main import bounded_spin, run
 from .params import ParameterError
@@ -169,6 +169,9 @@ class Recorder(Node):
         self._matched = {}  # fully qualified name: publishers its subscription matched
         self._clock_name = self.resolve_topic_name(interface.CLOCK.name)
         self._newest_clock = None  # CDR bytes of the newest clock message written
+        # What each node of the set says it published (published_counts), newest per node.
+        self._counts_name = self.resolve_topic_name(interface.PUBLISHED_COUNTS.name)
+        self.reports = {}
         self._progress_sent = None
         try:
             self._start()
@@ -330,6 +333,23 @@ class Recorder(Node):
         self._bag.write(topic, cdr_bytes, now_ns, now_ns)
         if topic == self._clock_name:
             self._newest_clock = cdr_bytes
+        elif topic == self._counts_name:
+            self._note_report(cdr_bytes)
+
+    def _note_report(self, cdr_bytes):
+        """Keep a node's report of what it published (a malformed one is only logged)."""
+        try:
+            node, counts = published_counts.parse_report(
+                deserialize_message(cdr_bytes, interface.PUBLISHED_COUNTS.type).data)
+        except published_counts.CountsError as error:
+            self.get_logger().warning(f'{self._counts_name}: a report was not understood '
+                                      f'({error}); it is recorded, not checked')
+            return
+        self.reports[node] = counts
+
+    def completeness(self):
+        """Return the line on whether the bag holds what every reporting node published."""
+        return published_counts.completeness_line(self.reports, self.counts())
 
     def _on_matched(self, topic, info):
         """Keep the publishers one subscription has matched, and say so."""
@@ -435,6 +455,9 @@ def record(node):
                                     f'{node.bag_path} rebuilds the bag from what was '
                                     'written')
         node.get_logger().info(summary)
+        line = node.completeness()
+        (node.get_logger().error if published_counts.is_short(line) else
+         node.get_logger().info)(line)
     return EXIT_WRITE_ERROR if node.write_error is not None else 0
 
 

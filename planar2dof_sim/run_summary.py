@@ -19,7 +19,11 @@
 
 A URDF arm's summary is led by its name and joints, and its tracking errors are named by
 the URDF's joints. Prints, after the summary, the messages the bag reader skipped, per
-topic and reason (:mod:`planar2dof_sim.bag.reader`).
+topic and reason (:mod:`planar2dof_sim.bag.reader`), and the bag's completeness: whether it
+holds every message its nodes said they published (:mod:`planar2dof_sim.bag.completeness`).
+
+Exit status: 0, 1 when the bag cannot be read, :data:`EXIT_SHORT_BAG` when it lacks messages
+that were published.
 """
 
 import argparse
@@ -30,8 +34,13 @@ from mcap.exceptions import McapError
 import numpy as np
 
 from . import interface, params
+from .bag.completeness import bag_line
 from .bag.reader import joint_count, read_run, skipped_lines
 from .metrics import table3_lines, tracking_errors
+from .published_counts import is_short
+
+#: Exit status of a bag that lacks messages its publishers sent (launch.sh passes it on).
+EXIT_SHORT_BAG = 3
 
 
 def run_arrays(bag):
@@ -81,7 +90,7 @@ def summary_lines(run, start, final, joints=None):
 
 
 def main(argv=None):
-    """Print the summary of a bag; exit 1 when it cannot be read."""
+    """Print the summary of a bag; exit 1 when it cannot be read, 3 when it is short."""
     parser = argparse.ArgumentParser(prog='run_summary', description=__doc__.split('\n')[1])
     parser.add_argument('bag', help='bag directory (rosbag2 layout)')
     parser.add_argument('--params', help='parameter file of the run, for the set angles '
@@ -95,6 +104,7 @@ def main(argv=None):
                              f'parameters are for {joint_count(values)} joints: pass the '
                              "run's parameter file with --params")
         run = run_arrays(bag)
+        completeness = bag_line(args.bag)
     except (OSError, LookupError, KeyError, ValueError, McapError) as error:
         print(f'run_summary: {error}', file=sys.stderr)
         return 1
@@ -104,7 +114,8 @@ def main(argv=None):
                                   bag.joints)))
     for line in skipped_lines(bag):
         print(f'skipped {line}')
-    return 0
+    print(completeness)
+    return EXIT_SHORT_BAG if is_short(completeness) else 0
 
 
 if __name__ == '__main__':

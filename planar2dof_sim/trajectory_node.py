@@ -32,7 +32,7 @@ from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from . import assembly, interface, lockstep, params
-from .node_main import run
+from .node_main import counted_publisher, run
 from .ros_params import NodeParameters
 from .subscriber_gate import SubscriberGate
 
@@ -51,8 +51,7 @@ class Trajectory(Node):
         self.joint_names = assembly.joint_names(self.values)
         self.dt = self.values['control_period']
         self.window = self.values['trajectory.setpoint_window']
-        setpoints = self.create_publisher(interface.SETPOINT.type, interface.SETPOINT.name,
-                                          interface.SETPOINT.qos)
+        setpoints = counted_publisher(self, interface.SETPOINT)
         # A controller (one may drive every joint), and the recorder when there is one, must
         # hear the first window; a controller that matches later gets it with the plant's
         # re-send of step 0. The window holding step k + 1 goes out by step k: the PIDs hold
@@ -60,8 +59,7 @@ class Trajectory(Node):
         # critical path.
         gate = SubscriberGate(self, setpoints, 1, self.values['wait_for_recorder'])
         self.reply = lockstep.StepReply(setpoints, gate.ready, lookahead=1, window=self.window)
-        self._plan = self.create_publisher(interface.PLAN.type, interface.PLAN.name,
-                                           interface.PLAN.qos)
+        self._plan = counted_publisher(self, interface.PLAN)
         self.create_subscription(interface.CLOCK.type, interface.CLOCK.name, self._on_clock,
                                  interface.CLOCK.qos)
         self._plan.publish(self._plan_message())

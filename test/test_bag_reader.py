@@ -28,12 +28,13 @@ import time
 
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PointStamped
+from harness.bag_checks import write_bag
 from harness.node_set import RUN_DURATION, run_node_set, run_with_flood
 import numpy as np
 from planar2dof_sim import closed_loop, interface, lockstep, metrics, params
 from planar2dof_sim import run_summary
 from planar2dof_sim.bag import reader as bag_reader
-from planar2dof_sim.bag.writer import bag_message_counts, BagWriter, QosDescription, read_bag
+from planar2dof_sim.bag.writer import bag_message_counts, read_bag
 from planar2dof_sim.report import cli as report
 import pytest
 from rclpy.serialization import serialize_message
@@ -80,18 +81,6 @@ def setpoint(names, positions, velocities, accelerations, stamp_ns=0):
     return stamped(JointTrajectory(joint_names=names, points=[JointTrajectoryPoint(
         positions=positions, velocities=velocities, accelerations=accelerations,
         time_from_start=Duration())]), stamp_ns)
-
-
-def write_bag(path, records):
-    """Write (topic, type name, log time [ns], CDR bytes) records, in log-time order."""
-    added = set()
-    with BagWriter(path) as writer:
-        for topic, type_name, log_time, data in sorted(records, key=lambda r: r[2]):
-            if topic not in added:
-                writer.add_topic(topic, type_name, QosDescription())
-                added.add(topic)
-            writer.write(topic, data, log_time)
-    return path
 
 
 def message_record(topic, message, log_time):

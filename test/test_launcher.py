@@ -173,6 +173,8 @@ def test_ctrl_c_stops_every_node_cleanly(launch, reliability):
         assert 'SIGINT received; stopping' in run.log(name), (name, run.log(name)[-1500:])
     assert_farewells(run)
     assert_bag_holds_the_run(run)
+    # Stopped in order, every node reported what it published, and the bag holds it all.
+    assert 'bag complete: ' in run.log('recorder'), run.log('recorder')[-2000:]
     reliability('Ctrl-C on launch.sh', 'SIGINT to its process group mid-run',
                 f'every node exit 0, no FATAL or traceback; launch.sh exit {status} '
                 f'{elapsed:.2f} s after the signal; bag finalised', '0')

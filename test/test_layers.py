@@ -43,14 +43,14 @@ LAYERS = (
                  'compiled_loop', 'closed_loop', 'metrics', 'pacing', 'commands'}),
     ('study', {'study'}),
     ('ros', {'interface', 'lockstep', 'subscriber_gate', 'cdr', 'messages', 'markers',
-             'node_main', 'ros_params'}),
+             'node_main', 'ros_params', 'published_counts'}),
     ('bag', {'bag'}),
     ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'simulate',
              'run_summary', 'report'}),
 )
 #: Modules that import no ROS package, whatever their layer.
 ROS_FREE_LAYERS = ('model', 'control', 'study')
-ROS_FREE = {'lockstep', 'pacing', 'commands', 'cdr', 'messages'}
+ROS_FREE = {'lockstep', 'pacing', 'commands', 'cdr', 'messages', 'published_counts'}
 #: Top-level packages that are ROS (middleware, message types).
 ROS_PACKAGES = {'rclpy', 'rosidl_runtime_py', 'builtin_interfaces', 'rcl_interfaces',
                 'rosgraph_msgs'}

@@ -59,7 +59,7 @@ def test_sixty_seconds_at_one_kilohertz_lose_nothing(tmp_path, reliability):
     # counts twice in what it published, and the bag must hold those copies too.
     steps = round(LOAD_DURATION / 1e-3) + 1
     assert sorted(joint_states(bag)) == list(range(steps))
-    pairs = published_and_recorded(bag, logs)
+    pairs = published_and_recorded(bag)
     assert pairs['/joint_states'][0] >= steps
     short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
     assert not short, f'(published, recorded) differ: {short}'

@@ -24,14 +24,14 @@ robot_description must be the URDF of the run's parameters.
 """
 
 from concurrent.futures import ThreadPoolExecutor
-import re
 import subprocess
 import xml.etree.ElementTree as ElementTree
 
-from harness.node_set import BIN, joint_states, RUN_DURATION, run_node_set
+from harness.node_set import BIN, joint_states, published_and_recorded, RUN_DURATION, run_node_set
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
 from planar2dof_sim.bag import reader as bag_reader
+from planar2dof_sim.bag.completeness import bag_reports
 from planar2dof_sim.bag.reader import read_run
 from planar2dof_sim.bag.writer import bag_message_counts, BagWriter, QosDescription, read_bag
 from planar2dof_sim.urdf import urdf_text
@@ -61,11 +61,6 @@ def arms(tmp_path_factory):
     return {namespace: future.result() for namespace, future in futures.items()}
 
 
-def published(logs, name, pattern):
-    """Return the number a node's log states it published."""
-    return int(re.search(pattern, (logs / f'{name}.log').read_text()).group(1))
-
-
 def test_both_sets_run_to_the_end(arms):
     """Prove both plants end their runs and every node of both sets exits 0."""
     for namespace, (_bag, codes, logs) in arms.items():
@@ -83,14 +78,14 @@ def test_each_bag_holds_its_own_namespace_only(arms):
         counts = bag_message_counts(bag)
         assert set(counts) == {interface.resolve(topic.name, namespace)
                                for topic in interface.all_topics(2)}, namespace
-        # Not one message more than its own nodes sent: the other set's never reached it.
-        plant = published(logs, 'plant', r'published (\d+) messages per topic')
-        for name in ('clock', 'joint_states', 'energy', 'joint2/reaction'):
-            assert counts[interface.resolve(name, namespace)] == plant, (namespace, name)
-        assert counts[f'{namespace}/effort_commands'] == sum(
-            published(logs, f'pid{j}', r'published (\d+) commands') for j in (1, 2))
-        assert counts[f'{namespace}/setpoint'] == published(
-            logs, 'trajectory', r'published (\d+) setpoint messages')
+        # Not one message more or less than its own nodes sent: the other set's never
+        # reached it, and none of its own was lost.
+        assert set(bag_reports(bag)) == {f'{namespace}/{node}' for node in (
+            'plant', 'trajectory', 'pid_joint1', 'pid_joint2')}, namespace
+        pairs = published_and_recorded(bag)
+        assert all(topic.startswith(f'{namespace}/') for topic in pairs), namespace
+        short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
+        assert not short, f'{namespace}: (published, recorded) differ: {short}'
         for name in ('run_parameters', 'robot_description', 'run_complete',
                      'planned_trajectory'):
             assert counts[f'{namespace}/{name}'] == 1, (namespace, name)

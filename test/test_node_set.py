@@ -20,14 +20,15 @@ lockstep, twice, and checks the bags against the offline closed loop and each ot
 """
 
 import os
-import re
 import signal
 import subprocess
 
 from harness.bag_checks import read_with_rosbags
-from harness.node_set import BIN, joint_states, node_environment, RUN_DURATION, run_node_set
+from harness.node_set import (BIN, joint_states, node_environment, PER_STEP_TOPICS,
+                              published_and_recorded, RUN_DURATION, run_node_set)
 import numpy as np
 from planar2dof_sim import closed_loop, interface, params
+from planar2dof_sim.bag.completeness import bag_reports
 from planar2dof_sim.bag.writer import bag_message_counts
 
 
@@ -56,24 +57,21 @@ def test_two_runs_are_bit_identical(two_runs):
 
 
 def test_bag_holds_every_published_message(two_runs):
-    """Prove the bag counts equal the counts the nodes report having published."""
+    """Prove the bag counts equal the counts every node reports having published."""
     bag, _codes, logs = two_runs[0]
+    reports = bag_reports(bag)
+    assert set(reports) == {'/plant', '/trajectory', '/pid_joint1', '/pid_joint2'}
+    pairs = published_and_recorded(bag)
+    short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
+    assert not short, f'(published, recorded) differ: {short}'
     counts = bag_message_counts(bag)
-    plant = int(re.search(r'published (\d+) messages per topic',
-                          (logs / 'plant.log').read_text()).group(1))
-    for topic in ('/clock', '/joint_states', '/link_poses', '/link_momenta',
-                  '/end_effector', '/energy', '/joint1/reaction', '/joint2/reaction'):
-        assert counts[topic] == plant, topic
-    pid_total = sum(int(re.search(r'published (\d+) commands',
-                                  (logs / f'pid{j}.log').read_text()).group(1)) for j in (1, 2))
-    assert counts['/effort_commands'] == pid_total
-    setpoints = int(re.search(r'published (\d+) setpoint messages',
-                              (logs / 'trajectory.log').read_text()).group(1))
-    assert counts['/setpoint'] == setpoints
+    steps = round(RUN_DURATION / 0.001) + 1
+    for topic in PER_STEP_TOPICS:
+        assert pairs[topic][0] >= steps, topic  # at least once per step, re-sends on top
     assert counts['/planned_trajectory'] == 1 and counts['/run_complete'] == 1
     assert counts['/run_parameters'] == counts['/robot_description'] == 1
-    markers = int(re.search(r'(\d+) marker arrays', (logs / 'plant.log').read_text()).group(1))
-    assert counts['/visualization_markers'] == markers == round(RUN_DURATION / 0.02) + 1
+    assert counts['/visualization_markers'] == round(RUN_DURATION / 0.02) + 1
+    assert 'bag complete: ' in (logs / 'recorder.log').read_text()
 
 
 def test_rosbags_reads_the_bag(two_runs):

@@ -70,7 +70,7 @@ def test_paced_realtime_tracks_as_lockstep_and_loses_nothing(tmp_path, hog, reli
     record = closed_loop.run(values)
     ros_q = np.array([states[k][0] for k in sorted(states)])
     assert np.max(np.abs(ros_q - record.q)) <= 1e-9  # no stale command was ever applied
-    pairs = published_and_recorded(bag, logs)
+    pairs = published_and_recorded(bag)
     short = {topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
     assert not short, f'(published, recorded) differ: {short}'
     factor = float(plant_log.split('real-time factor ')[-1].split()[0])
@@ -97,7 +97,7 @@ def test_a_stalled_recorder_is_waited_for_and_loses_nothing(tmp_path, reliabilit
     plant_log = (logs / 'plant.log').read_text()
     assert all(code == 0 for code in codes.values()), (codes, plant_log[-2000:])
     assert 'no longer waiting for it' not in plant_log
-    pairs = published_and_recorded(bag, logs)
+    pairs = published_and_recorded(bag)
     assert all(published == recorded for published, recorded in pairs.values()), {
         topic: pair for topic, pair in pairs.items() if pair[0] != pair[1]}
     assert sorted(joint_states(bag)) == list(range(4001))

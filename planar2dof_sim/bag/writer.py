@@ -596,18 +596,19 @@ def _storage_files(path):
     return [os.path.join(path, os.path.basename(name)) for name in info['relative_file_paths']]
 
 
-def read_bag(path):
+def read_bag(path, topics=None):
     """
     Iterate over the messages of a bag directory, in log-time order within each file.
 
     :param path: Bag directory with metadata.yaml and MCAP storage.
+    :param topics: only these topics (fully qualified names); None: every topic
 
     :yields: (topic, type_name, log_time_ns, cdr_bytes) tuples; log_time_ns in [ns].
     """
     for file_path in _storage_files(path):
         with open(file_path, 'rb') as stream:
             for schema, channel, message in make_reader(stream).iter_messages(
-                    log_time_order=True):
+                    topics=topics, log_time_order=True):
                 yield channel.topic, schema.name, message.log_time, message.data
 
 
