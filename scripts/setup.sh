@@ -29,8 +29,16 @@ else
 fi
 
 mkdir -p log
-colcon build --base-paths . > log/last_build.txt 2>&1 \
-  || { cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
+# colcon takes seconds to find nothing to do; a launch should not. Rebuild only when a file
+# it installs (or a folder: one added or removed) is newer than the last build.
+inputs=(planar2dof_sim config urdf rviz foxglove resource package.xml setup.py setup.cfg)
+if [ ! -f log/build.stamp ] || [ ! -d install/planar2dof_sim ] \
+    || [ -n "$(find "${inputs[@]}" -name __pycache__ -prune -o -newer log/build.stamp -print -quit)" ]; then
+  touch log/build.stamp.next  # before the build: a file edited during it is seen next time
+  colcon build --base-paths . > log/last_build.txt 2>&1 \
+    || { cat log/last_build.txt 2>/dev/null; echo "[setup] colcon build failed" >&2; exit 1; }
+  mv log/build.stamp.next log/build.stamp
+fi
 # Compile the numba model and integrators into the caches (__pycache__) of the installed and
 # the source package, so that the first node or simulate run loads machine code instead of
 # compiling it (about ten seconds). From / the installed package is imported, from the
@@ -46,9 +54,17 @@ compiled=$(cat planar2dof_sim/model/*.py planar2dof_sim/integration_methods.py \
   | sha256sum | cut -d' ' -f1)
 if [ "$(cat log/numba_sources.sha256 2>/dev/null)" != "$compiled" ]; then
   find planar2dof_sim install -name '*.nbi' -delete -o -name '*.nbc' -delete 2>/dev/null || true
+  rm -f log/numba_warm.sha256
   echo "$compiled" > log/numba_sources.sha256
 fi
-( set +u; source install/setup.bash; cd / && python3 -c "$warm" ) \
-  || { echo "[setup] numba warm-up of install/ failed" >&2; exit 1; }
-python3 -c "$warm" || { echo "[setup] numba warm-up of the source tree failed" >&2; exit 1; }
+# Warm once per change of the compiled sources (each warm-up loads numba: seconds), again
+# only if a cache folder was emptied (install/ or __pycache__ removed).
+cached() { compgen -G "$1/model/__pycache__/*.nbi" > /dev/null; }
+if [ "$(cat log/numba_warm.sha256 2>/dev/null)" != "$compiled" ] || ! cached planar2dof_sim \
+    || ! cached "$(echo install/planar2dof_sim/lib/python3*/site-packages/planar2dof_sim)"; then
+  ( set +u; source install/setup.bash; cd / && python3 -c "$warm" ) \
+    || { echo "[setup] numba warm-up of install/ failed" >&2; exit 1; }
+  python3 -c "$warm" || { echo "[setup] numba warm-up of the source tree failed" >&2; exit 1; }
+  echo "$compiled" > log/numba_warm.sha256
+fi
 echo "[setup] built: install/planar2dof_sim/lib/planar2dof_sim/"
