@@ -3,8 +3,9 @@
 # SPDX-License-Identifier: Apache-2.0
 #
 # Main job: set-up if needed, then the paper's maneuver through the ROS node set (plant,
-# trajectory, one PID per joint, recorder), each in its own process group, recorded to
-# bags/<run-id>/ (bags/latest points at the newest). No `ros2 launch`.
+# trajectory, one PID per joint: nodes of one process, or one process each with
+# --separate-processes; the recorder in a process of its own), each process in its own
+# process group, recorded to bags/<run-id>/ (bags/latest points at the newest). No `ros2 launch`.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
@@ -12,6 +13,7 @@ usage() {
 usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none]
                    [--duration S] [--params FILE] [--urdf FILE [--compliance FILE]]
                    [--no-record] [--no-report] [--bag NAME] [--namespace NS]
+                   [--separate-processes]
   --lockstep     step when every PID answered the current step (default; deterministic)
   --realtime     lockstep paced by the wall clock (sim time falls behind when the node
                  set is late)
@@ -32,13 +34,17 @@ usage: ./launch.sh [--lockstep|--realtime|--free-running] [--controller pid|none
                  _<NS> with --namespace)
   --namespace NS start every node in namespace /NS (-r __ns:=/NS): topics /NS/joint_states
                  …, sim time on /NS/clock, so node sets of several arms share a domain
+  --separate-processes  one process per node (plant, trajectory, each PID), as
+                 `ros2 run` starts them; default: those nodes share one process and one
+                 executor (`container`), each still its own ROS node; the recorder has a
+                 process of its own either way
 exit status: 0 the run completed and its bag holds every published message (a report that
   could not be written is a warning); 1 the run failed (a node died or exited non-zero);
   2 bad options or parameters; 3 the bag lacks messages that were published, or cannot be
   read; 130 interrupted (SIGINT, SIGTERM)
 USAGE
 }
-mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace=''
+mode=lockstep duration='' params_file='' record=1 report=1 bag_name='' namespace='' separate=0
 controller=pid urdf='' compliance=''
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -59,6 +65,7 @@ while [ $# -gt 0 ]; do
     --no-report) report=0 ;;
     --bag) bag_name=${2:?--bag needs a name}; shift ;;
     --namespace) namespace=${2:?--namespace needs a name}; shift ;;
+    --separate-processes) separate=1 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "launch.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
   esac
@@ -169,17 +176,33 @@ if [ $record = 1 ]; then
   done
   grep -q 'recorder ready:' "$logs/recorder.log" || { cat "$logs/recorder.log" >&2; stop_all; exit 1; }
 fi
-start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
 # --controller none starts no PID: the user's node answers for every joint in their place,
 # and the plant (plant.wait_for_controllers) waits for it.
 pid_joints='' controllers_text="$joints PID(s)" controller_nodes=1
 [ "$controller" = pid ] && pid_joints=$(seq "$joints") && controller_nodes=$joints
 [ "$controller" = none ] && controllers_text="no controller (the plant waits for yours on ROS_DOMAIN_ID $ROS_DOMAIN_ID)"
-for j in $pid_joints; do
-  start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=${joint_names[$((j - 1))]}" "${common[@]}"
-done
-start plant plant --ros-args "${ns_args[@]}" "${common[@]}" -p "plant.wait_for_controllers:=$controller_nodes"
-echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $controllers_text$([ $record = 1 ] && echo ', recorder'); logs in $logs/"
+plant_args=(-p "plant.wait_for_controllers:=$controller_nodes")
+if [ $separate = 1 ]; then
+  start trajectory trajectory --ros-args "${ns_args[@]}" "${common[@]}"
+  for j in $pid_joints; do
+    start "pid_joint$j" pid --ros-args "${ns_args[@]}" -r "__node:=pid_joint$j" -p "joint_name:=${joint_names[$((j - 1))]}" "${common[@]}"
+  done
+  start plant plant --ros-args "${ns_args[@]}" "${common[@]}" "${plant_args[@]}"
+  main=plant layout='one process per node'
+else
+  members=(--plant --trajectory) names=(plant trajectory)
+  for j in $pid_joints; do
+    members+=(--pid "pid_joint$j=${joint_names[$((j - 1))]}") names+=("pid_joint$j")
+  done
+  start node_set container "${members[@]}" --ros-args "${ns_args[@]}" "${common[@]}" "${plant_args[@]}"
+  # One process, one log: each node's name leads its lines there; NODE.log links to it.
+  for name in "${names[@]}"; do
+    ln -sfn node_set.log "$logs/$name.log"
+    echo "$name ${pids[node_set]}" >> "$logs/pids"
+  done
+  main=node_set layout='plant, trajectory and PIDs in one process'
+fi
+echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory, $controllers_text$([ $record = 1 ] && echo ', recorder') ($layout); logs in $logs/"
 
 # tail ends with this shell (killed below, or SIGKILLed): --pid $$ rather than the plant's,
 # which its parent (this shell, or once it is gone the system's init) may reap only later;
@@ -187,9 +210,9 @@ echo "launch.sh: $mode run '$run_id' in namespace /$namespace: plant, trajectory
 tail -n +1 -f -s 0.2 "$logs/plant.log" --pid $$ | grep --line-buffered -E 'plant: (t =|run complete|node set)|ERROR|WARN' &
 tail_pid=$!
 status=0
-while kill -0 "${pids[plant]}" 2>/dev/null; do
+while kill -0 "${pids[$main]}" 2>/dev/null; do
   for name in "${!pids[@]}"; do
-    if ! kill -0 "${pids[$name]}" 2>/dev/null && [ "$name" != plant ]; then
+    if ! kill -0 "${pids[$name]}" 2>/dev/null && [ "$name" != "$main" ]; then
       echo "launch.sh: $name died during the run (see $logs/$name.log):" >&2
       tail -n 3 "$logs/$name.log" >&2
       status=1
@@ -199,13 +222,13 @@ while kill -0 "${pids[plant]}" 2>/dev/null; do
   sleep 0.2
 done
 if [ $status = 0 ]; then
-  wait "${pids[plant]}" || status=$?
-  unset 'pids[plant]'
+  wait "${pids[$main]}" || status=$?
+  unset "pids[$main]"
 fi
 kill "$tail_pid" 2>/dev/null || true
 stop_all
 reap
-[ $status = 0 ] || echo "launch.sh: plant exited with status $status (see $logs/plant.log)" >&2
+[ $status = 0 ] || echo "launch.sh: $main exited with status $status (see $logs/$main.log)" >&2
 
 if [ $record = 1 ]; then
   ln -sfn "$run_id" bags/latest

@@ -46,6 +46,7 @@ setup(
             'plant = planar2dof_sim.plant_node:main',
             'trajectory = planar2dof_sim.trajectory_node:main',
             'pid = planar2dof_sim.pid_node:main',
+            'container = planar2dof_sim.container:main',
             'run_summary = planar2dof_sim.run_summary:main',
             'recorder = planar2dof_sim.recorder_node:main',
             'bag_repair = planar2dof_sim.bag.repair:main',

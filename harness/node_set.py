@@ -96,6 +96,21 @@ def start_pid(j, common, env, logs, name=None, joint_name=None):
                  env, logs)
 
 
+def start_composed(common, env, logs, joint_names):
+    """
+    Start plant, trajectory and one PID per joint as nodes of one process (``container``).
+
+    Its log is plant.log; trajectory.log and pidN.log link to it (each line names its node).
+    """
+    members = ['--plant', '--trajectory'] + [item for j, name in enumerate(joint_names, start=1)
+                                             for item in ('--pid', f'pid_joint{j}={name}')]
+    process = start('plant', ['container'] + members + ['--ros-args'] + common + [
+        '-p', f'plant.wait_for_controllers:={len(joint_names)}'], env, logs)
+    for name in ['trajectory'] + [f'pid{j}' for j in range(1, len(joint_names) + 1)]:
+        (logs / f'{name}.log').symlink_to('plant.log')
+    return process
+
+
 def parameter_files(arguments):
     """
     Return (the ``--params-file FILE`` pairs, the other arguments) of a node's arguments.
@@ -117,7 +132,8 @@ def parameter_files(arguments):
 
 
 def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, record=True,
-                 controllers=None, namespace=None, joint_names=('joint1', 'joint2')):
+                 controllers=None, namespace=None, joint_names=('joint1', 'joint2'),
+                 composed=False):
     """
     Run the full node set once; return (bag path, exit codes, logs folder).
 
@@ -133,6 +149,9 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
         ``common``); None: the root namespace
     :param joint_names: the arm's joints (a URDF arm's): one PID each, and the recorder's
         per-joint topics
+    :param composed: plant, trajectory and the PIDs as nodes of one process (``container``,
+        as launch.sh starts them), keyed 'plant'; its log is plant.log, which trajectory.log
+        and pidN.log link to. Not with ``controllers``.
     """
     bag = tmp_path / 'bag'
     logs = tmp_path / 'logs'
@@ -151,16 +170,19 @@ def run_node_set(tmp_path, domain_id, extra=(), during=None, timeout=600.0, reco
     try:
         if record:
             wait_for_line(logs, 'recorder', 'recorder ready:', processes['recorder'])
-        processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
-                                        env, logs)
-        if controllers is None:
-            for j, name in enumerate(joint_names, start=1):
-                processes[f'pid{j}'] = start_pid(j, common, env, logs, joint_name=name)
+        if composed:
+            processes['plant'] = start_composed(common, env, logs, joint_names)
         else:
-            processes.update(controllers(common, env, logs))
-        controller_nodes = len(processes) - record - 1  # all but the recorder and the planner
-        processes['plant'] = start('plant', ['plant', '--ros-args'] + common + [
-            '-p', f'plant.wait_for_controllers:={controller_nodes}'], env, logs)
+            processes['trajectory'] = start('trajectory', ['trajectory', '--ros-args'] + common,
+                                            env, logs)
+            if controllers is None:
+                for j, name in enumerate(joint_names, start=1):
+                    processes[f'pid{j}'] = start_pid(j, common, env, logs, joint_name=name)
+            else:
+                processes.update(controllers(common, env, logs))
+            controller_nodes = len(processes) - record - 1  # but the recorder and the planner
+            processes['plant'] = start('plant', ['plant', '--ros-args'] + common + [
+                '-p', f'plant.wait_for_controllers:={controller_nodes}'], env, logs)
         if during is not None:
             wait_for_line(logs, 'plant', 'run starts', processes['plant'])
             during(processes, common, env, logs)

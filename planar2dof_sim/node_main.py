@@ -179,27 +179,37 @@ def make_executor():
     return EventsExecutor()
 
 
+def nodes_of(made):
+    """Return a node, or a list of nodes (one process of several), as a list."""
+    return list(made) if isinstance(made, (list, tuple)) else [made]
+
+
 def bounded_spin(node, until=None):
     """
     Spin like rclpy.spin until a stop is requested, never waiting longer than SPIN_WAKE_PERIOD.
 
     A stop request (:data:`STOP`) wakes nothing: the bounded wait is what lets the loop see it,
     within SPIN_WAKE_PERIOD [s] of wall time after the callback running then has returned.
-    The node logs the reason, e.g. ``SIGINT received; stopping``.
+    Every node logs the reason, e.g. ``SIGINT received; stopping``.
 
-    :param node: the node to spin
+    :param node: the node to spin, or a list of nodes spun by one executor (a node set
+        composed in one process)
     :param until: optional callable; spinning also ends once it returns True
     """
+    nodes = nodes_of(node)
     executor = make_executor()
-    executor.add_node(node)
+    for each in nodes:
+        executor.add_node(each)
     try:
         while (STOP.reason is None and executor.context.ok()
                and not (until is not None and until())):
             executor.spin_once(timeout_sec=SPIN_WAKE_PERIOD)
     finally:
-        executor.remove_node(node)
+        for each in nodes:
+            executor.remove_node(each)
     if STOP.reason is not None:
-        node.get_logger().info(f'{STOP.reason}; stopping')
+        for each in nodes:
+            each.get_logger().info(f'{STOP.reason}; stopping')
 
 
 def _request_stop(signum, _frame):
@@ -318,8 +328,9 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
     from a callback, it is a real error: it propagates with its traceback.
 
     :param name: executable name, prefixed to error lines
-    :param make_node: callable returning the node (may raise ValueError on bad parameters)
-    :param spin: callable(node) -> exit status or None
+    :param make_node: callable returning the node, or a list of nodes that share this process
+        (may raise ValueError on bad parameters)
+    :param spin: callable(what make_node returned) -> exit status or None
     :param args: command-line arguments for rclpy.init
     :param exit_deadline: wall time from the end of the spin to the exit [s]
     :return: 0, the status ``spin`` returned, or :data:`EXIT_BAD_PARAMETER` when the
@@ -327,26 +338,28 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
     """
     # `kill -USR1` prints every thread's Python stack to stderr: what a hung node is doing.
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    node = None
+    made = None
     try:
         try:
             init(args)
-            node = make_node()
+            made = make_node()
         except ValueError as error:
             if not getattr(error, 'logged', False):
                 print(f'{name}: {error}', file=sys.stderr)
             return EXIT_BAD_PARAMETER
-        counted = PublishedCounts(node) if any(
-            isinstance(publisher, CountedPublisher) for publisher in node.publishers) else None
+        nodes = nodes_of(made)
+        counted = [PublishedCounts(node) for node in nodes if any(
+            isinstance(publisher, CountedPublisher) for publisher in node.publishers)]
         freeze_start_up_objects()
-        status = spin(node) or 0
-        if counted is not None:
-            counted.publish()
-        flush_publishers(node)
+        status = spin(made) or 0
+        for report in counted:
+            report.publish()
+        for node in nodes:
+            flush_publishers(node)
         return status
     finally:
         faulthandler.dump_traceback_later(exit_deadline, exit=True)
-        if node is not None:
+        for node in nodes_of(made) if made is not None else ():
             farewell = node.farewell()
             node.destroy_node()
             if farewell:

@@ -43,9 +43,13 @@ PENDING_STATES = 10000
 class JointPid(Node):
     """One joint's controller as a ROS node; its gains may change while it runs."""
 
-    def __init__(self):
-        """Declare and check the parameters, then wait for states and setpoints."""
-        super().__init__('pid')
+    def __init__(self, **node_options):
+        """
+        Declare and check the parameters, then wait for states and setpoints.
+
+        :param node_options: keywords of ``rclpy.node.Node`` (``context``, ``cli_args``)
+        """
+        super().__init__('pid', **node_options)
         self.declare_parameter('joint_name', 'joint1', ParameterDescriptor(
             description="joint this controller drives: joint1 … jointN, or a URDF joint's "
             'name (then the node is named pid_jointN, N its place in the chain)',

@@ -43,9 +43,13 @@ PLAN_SAMPLING = 0.01
 class Trajectory(Node):
     """The joint-space planner as a ROS node."""
 
-    def __init__(self):
-        """Declare and check the parameters, plan, publish the plan, follow /clock."""
-        super().__init__('trajectory')
+    def __init__(self, **node_options):
+        """
+        Declare and check the parameters, plan, publish the plan, follow /clock.
+
+        :param node_options: keywords of ``rclpy.node.Node`` (``context``, ``cli_args``)
+        """
+        super().__init__('trajectory', **node_options)
         self.values = NodeParameters(self, params.NODE_PARAMETERS['trajectory']).values
         self.plan = assembly.build_trajectory(self.values)
         self.joint_names = assembly.joint_names(self.values)

@@ -23,10 +23,12 @@ def two_runs(tmp_path_factory):
     """
     Run the node set twice in separate domains (163, 164): [(bag, exit codes, logs)].
 
-    The second run sends its setpoints in windows of 7 steps (the first: the default 100),
-    so that comparing the two also proves the window size changes nothing.
+    The first run is composed in one process (container), as launch.sh starts it; the second
+    runs one process per node and sends its setpoints in windows of 7 steps (the first: the
+    default 100), so that comparing the two also proves that neither the process layout nor
+    the window size changes anything.
     """
-    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i, extra)
+    return [run_node_set(tmp_path_factory.mktemp(f'run{i}'), 163 + i, extra, composed=not i)
             for i, extra in enumerate(([], ['-p', 'trajectory.setpoint_window:=7']))]
 
 

@@ -45,8 +45,8 @@ LAYERS = (
     ('ros', {'interface', 'lockstep', 'subscriber_gate', 'cdr', 'messages', 'markers',
              'node_main', 'ros_params', 'published_counts'}),
     ('bag', {'bag'}),
-    ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'simulate',
-             'run_summary', 'report'}),
+    ('top', {'plant_node', 'trajectory_node', 'pid_node', 'recorder_node', 'container',
+             'simulate', 'run_summary', 'report'}),
 )
 #: Modules that import no ROS package, whatever their layer.
 ROS_FREE_LAYERS = ('model', 'control', 'study')
