@@ -185,7 +185,8 @@ def test_every_node_stops_by_itself_when_launch_sh_is_sigkilled(launch, reliabil
     run = launch(31)
     run.wait_until_running()
     pids = run.node_pids()
-    assert set(pids) == set(NODES)
+    # Every node by name, and the one process they share (launch.sh's default layout).
+    assert set(pids) == set(NODES) | {'node_set'}
     sent = time.monotonic()
     run.process.kill()
     run.process.wait()
