@@ -48,6 +48,8 @@
   <test_depend>ament_pep257</test_depend>
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-catkin-pkg-modules</test_depend>
+  <!-- property-based tests: the generated bags of test/test_report_generated.py -->
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <!-- the rigid-body reference of the URDF arms' physics tests -->
   <test_depend>python3-mujoco-pip</test_depend>

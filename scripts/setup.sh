@@ -11,7 +11,7 @@ cd "$root"
 
 if [ "${ROS_DISTRO:-}" = "jazzy" ] && python3 -c 'import rclpy' 2>/dev/null; then
   echo "[setup] using the sourced system ROS 2 Jazzy"
-  python3 -c 'import mcap, numba, scipy, yaml, dask, distributed, pyarrow, optuna, tqdm' 2>/dev/null \
+  python3 -c 'import mcap, numba, scipy, yaml, dask, distributed, pyarrow, optuna, tqdm, hypothesis' 2>/dev/null \
     || python3 -m pip install -q -r requirements-system.txt
 else
   stamp=.venv/.requirements.sha256

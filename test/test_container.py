@@ -27,8 +27,8 @@ import time
 from harness.node_set import BIN, node_environment
 from planar2dof_sim import params
 import pytest
-import rclpy
 from rcl_interfaces.srv import GetParameters, SetParameters
+import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 

@@ -42,6 +42,7 @@ PYTHON_KEYS = {
     'catkin_pkg': 'python3-catkin-pkg-modules',
     'dask': 'python3-dask-pip',
     'distributed': 'python3-distributed-pip',
+    'hypothesis': 'python3-hypothesis',
     'matplotlib': 'python3-matplotlib',
     'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-ros2-support-pip',

@@ -20,9 +20,13 @@ Reads a bag of the node set (rosbag2 layout, MCAP storage) once, through
 ``report.md`` into one folder. A topic the bag lacks skips the figures that need it, with one
 line on stderr; so does a drawing of the arm a URDF arm's bag cannot give (``report:
 skipped NAME: REASON``: no /robot_description and its robot_description_file not readable
-here). Messages the reader skipped (another shape than the node set's, repeated stamps)
-are listed in report.md and on stderr, and the rest makes the figures and tables. Any
-serial arm is reported: the paper's two-link arm, or a URDF's with its joints' names.
+here) and a curve over time of a topic with a single step. Messages the reader skipped
+(another shape than the node set's, repeated stamps) are listed in report.md and on stderr,
+and the rest makes the figures and tables. What the bag lacks of the run (steps before its
+first, gaps, a cut end, no /run_complete) is named per topic in report.md and on stderr
+(``report: missing: TOPIC: …``), and the figures are drawn from the steps it holds: a bag of
+any part of a run gives a whole report of that part. Any serial arm is reported: the
+paper's two-link arm, or a URDF's with its joints' names.
 
 :usage: ``report [BAG_DIR] [--out DIR]`` (BAG_DIR: ``bags/latest``; DIR: BAG_DIR itself)
 """
@@ -36,7 +40,7 @@ from mcap.exceptions import McapError
 
 from .data import is_bag, load_data
 from .figures import write_outputs
-from .markdown import report_markdown, skipped_lines
+from .markdown import coverage_lines, report_markdown, skipped_lines
 from ..bag.reader import skipped_lines as skipped_message_lines
 
 
@@ -60,6 +64,8 @@ def main(argv=None):
     os.makedirs(folder, exist_ok=True)
     if data.bag.parameter_note:
         print(f'report: {data.bag.parameter_note}', file=sys.stderr)
+    for line in coverage_lines(data):
+        print(f'report: missing: {line}', file=sys.stderr)
     written, skipped, unfit = write_outputs(data, folder)
     for line in skipped_lines(skipped, data, unfit):
         print(f'report: {line}', file=sys.stderr)

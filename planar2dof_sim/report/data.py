@@ -17,7 +17,8 @@ What a report is made of: a bag read once (:func:`load_data`) and what the figur
 
 :class:`RunData` holds the reader's :class:`~planar2dof_sim.bag.reader.RunBag` and the run's
 per-step arrays; the arm's points, the snapshot instants, the setpoint knots and the energy
-terms are computed here, once for the figures and report.md alike.
+terms are computed here, once for the figures and report.md alike, and what the bag lacks
+(:func:`coverage`). Every instant a figure picks is one the bag holds.
 
 The arm is the paper's planar one (``link.*`` and ``joint.*``, drawn in the x–y plane as
 before) or a URDF's (:attr:`RunData.paper_arm` false): its links are then drawn from joint
@@ -86,6 +87,13 @@ class RunData:
             return self.run is not None and len(self.run['t_matched']) > 0
         return topic in self.bag.streams
 
+    def samples(self, topic):
+        """Return how many steps of ``topic`` the figures have (/setpoint: at states' stamps)."""
+        if not self.available(topic):
+            return 0
+        return len(self.run['t_matched'] if topic == interface.SETPOINT.name
+                   else self.bag.streams[topic].stamps)
+
     def reason(self, topic):
         """Return why ``topic`` cannot be used, e.g. 'not in the bag'."""
         if topic in self.bag.unusable:
@@ -98,6 +106,11 @@ class RunData:
     def lengths(self):
         """Return the link lengths [m] of the paper's arm."""
         return np.array(self.bag.values['link.length'])
+
+    @property
+    def period(self):
+        """Return the control period of the run [s]."""
+        return self.bag.values['control_period']
 
     @property
     def end_time(self):
@@ -187,6 +200,14 @@ def desired_points(data, q):
     return rigid_points(data.arm, q)[0]
 
 
+def arm_topic(data):
+    """Return the topic the arm is drawn from: /link_poses, unless it holds one step only."""
+    poses = data.samples(interface.LINK_POSES.name)
+    if poses > 1 or poses == 1 and data.samples(interface.JOINT_STATES.name) == 1:
+        return interface.LINK_POSES.name
+    return interface.JOINT_STATES.name  # by forward kinematics
+
+
 def arm_points(data):
     """
     Return (t [s], points (n, links + 1, 3) [m], source): each joint's point and the tip.
@@ -199,7 +220,7 @@ def arm_points(data):
     """
     if not data.paper_arm:
         return _urdf_arm_points(data)
-    if not data.available(interface.LINK_POSES.name):
+    if arm_topic(data) == interface.JOINT_STATES.name:
         xy = chain_points(data.run['q'], data.lengths)
         return data.run['t'], np.concatenate([xy, np.zeros(xy.shape[:2] + (1,))], axis=2), \
             'FK of /joint_states'
@@ -216,7 +237,7 @@ def arm_points(data):
 def _urdf_arm_points(data):
     """Return arm_points of a URDF arm (see :func:`arm_points`)."""
     arm = data.arm
-    if not data.available(interface.LINK_POSES.name):
+    if arm_topic(data) == interface.JOINT_STATES.name:
         return data.run['t'], rigid_points(arm, data.run['q']), 'rigid FK of /joint_states'
     stream = data.bag.streams[interface.LINK_POSES.name]
     poses = stream.rows.reshape(len(stream.t), -1, 7)
@@ -242,16 +263,32 @@ def snapshot_times(data):
     """
     Return {instant: (time [s], description)} of Figs. 9–11: start, via point, end of run.
 
-    The via instant is the first via time of the trajectory, or mid-run when the run ends
-    before it.
+    The first and last recorded steps, and the first via time of the trajectory, or the
+    middle of the recording when the via time is not in it (the run ended before it, or
+    the recording started after it).
     """
-    via = data.bag.values['trajectory.via_times'][0]
-    end = data.end_time
-    via_text = 'via point'
-    if via > end:
-        via, via_text = end / 2.0, f'mid-run; via time {via:g} s not reached'
-    return {'start': (float(data.run['t'][0]), 'initial position'),
-            'via': (via, via_text), 'final': (end, 'final position')}
+    first, end = float(data.run['t'][0]), data.end_time
+    via, via_text = data.bag.values['trajectory.via_times'][0], 'via point'
+    if not first <= via <= end:
+        via, via_text = (first + end) / 2.0, (f'mid-recording; via time {via:g} s not in '
+                                              f'the recorded {first:g}–{end:g} s')
+    start_text = 'initial position' if first < data.period / 2.0 else (
+        'first recorded position; t = 0 not recorded')
+    return {'start': (first, start_text), 'via': (via, via_text),
+            'final': (end, 'final position')}
+
+
+def strobe_indices(t, every):
+    """
+    Return the indices of the samples of ``t`` [s] drawn every ``every`` [s], each once.
+
+    The instants t[0] + n·every run from the first sample to the last one, never past it:
+    one beyond the data (a recording that starts after t = 0 ends off the grid) is the last
+    sample, and each instant is the sample nearest to it, so a gap gives fewer drawings, not
+    a pose that was not recorded.
+    """
+    instants = np.minimum(t[0] + every * np.arange(round((t[-1] - t[0]) / every) + 1), t[-1])
+    return np.unique([nearest(t, instant) for instant in instants])
 
 
 def desired_knots(data):
@@ -259,7 +296,8 @@ def desired_knots(data):
     Return [(label, time [s], setpoint angles [rad])] at t = 0, the via times and the end.
 
     The setpoint recorded at that time when the run reached it, else the plan of the run
-    parameters sampled there (labelled 'planned, not reached').
+    parameters sampled there (labelled 'planned, not recorded': the run ended before, or
+    the recording started after it).
     """
     t, q_des, _ = data.matched() if data.available(interface.SETPOINT.name) else ([], [], [])
     plan = assembly.build_trajectory(data.bag.values)
@@ -272,7 +310,7 @@ def desired_knots(data):
         if index is not None and abs(t[index] - instant) <= half_period:
             knots.append((label, instant, q_des[index]))
         else:
-            knots.append((f'{label} (planned, not reached)', instant, plan.sample(instant)[0]))
+            knots.append((f'{label} (planned, not recorded)', instant, plan.sample(instant)[0]))
     return knots
 
 
@@ -289,3 +327,71 @@ def energy_terms(stream):
         ('dissipated', 'dissipated_energy'))}
     terms['residual'] = terms['stored'] - (terms['work'] - terms['dissipated'])
     return terms
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """
+    Which of the run's control steps one per-step topic holds (step k is at t = k · period).
+
+    :ivar topic: relative topic name
+    :ivar steps: the steps of the run it holds, sorted
+    :ivar missing: the runs of steps of the run it lacks, [(first, last)], inclusive
+    :ivar reason: why it holds none (:meth:`RunData.reason`), or None
+    """
+
+    topic: str
+    steps: np.ndarray
+    missing: list
+    reason: object
+
+
+def per_step_topics(data):
+    """Return the relative names of the per-step topics the report reads, /setpoint second."""
+    return (interface.JOINT_STATES.name, interface.SETPOINT.name, interface.LINK_POSES.name,
+            interface.LINK_MOMENTA.name, interface.END_EFFECTOR.name,
+            interface.ENERGY.name) + tuple(interface.reaction_topic(j).name for j in data.joints)
+
+
+def topic_steps(data, topic):
+    """Return the control steps (the nearest to each stamp) ``topic`` has, sorted, unique."""
+    stamps = data.bag.streams[topic].stamps if topic in data.bag.streams else np.empty(0)
+    return np.unique(np.rint(stamps / (data.period * 1e9)).astype(np.int64))
+
+
+def last_run_step(data):
+    """
+    Return (the run's last control step N, how it is known): a whole run has steps 0 … N.
+
+    N is run_duration / control_period (/run_parameters), or the last step the plant's
+    topics hold when later (plant.exit_when_done false) or without /run_parameters; the
+    /setpoint windows, which reach past the run, do not count.
+    """
+    plant = [topic_steps(data, t) for t in per_step_topics(data) if t != interface.SETPOINT.name]
+    last = max((int(steps[-1]) for steps in plant if len(steps)), default=0)
+    if interface.RUN_PARAMETERS.name not in data.bag.seen:
+        return last, (f'the last step recorded: the bag has no '
+                      f'{data.bag.topic(interface.RUN_PARAMETERS.name)}')
+    planned = assembly.step_count(data.bag.values)
+    if last > planned:
+        return last, 'the last step recorded, after run_duration (the plant stepped on)'
+    return planned, f'run_duration = {data.bag.values["run_duration"]:g} s'
+
+
+def missing_runs(steps, last):
+    """Return the runs of the steps 0 … ``last`` not in ``steps``, [(first, last)] inclusive."""
+    absent = np.setdiff1d(np.arange(last + 1), steps)
+    return list(zip(absent[np.diff(absent, prepend=-2) > 1].tolist(),
+                    absent[np.diff(absent, append=last + 2) > 1].tolist()))
+
+
+def coverage(data):
+    """Return (N, how N is known, [Coverage] of every per-step topic): what the bag holds."""
+    last, source = last_run_step(data)
+    covered = []
+    for topic in per_step_topics(data):
+        steps = topic_steps(data, topic)
+        steps = steps[steps <= last]  # the setpoint windows' points past the run's end
+        covered.append(Coverage(topic, steps, missing_runs(steps, last),
+                                None if len(steps) else data.reason(topic)))
+    return last, source, covered

@@ -37,8 +37,9 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 import numpy as np
 
-from .data import (arm_limits, arm_points, AXIS_NAMES, desired_knots, desired_points,
-                   energy_terms, nearest, rigid_centre_of_mass, rigid_points, snapshot_times)
+from .data import (arm_limits, arm_points, arm_topic, AXIS_NAMES, desired_knots, desired_points,
+                   energy_terms, nearest, rigid_centre_of_mass, rigid_points, snapshot_times,
+                   strobe_indices)
 from .. import assembly, interface
 from ..kinematics import planar_forward_kinematics
 
@@ -103,32 +104,52 @@ def joint_legend(data):
     return 'outside' if len(data.joints) > MANY_JOINTS else 'best'
 
 
-def plot_desired_actual(ax, t, desired, actual, name, colour):
+def broken(t, values, period):
+    """
+    Return (t [s], values) with a NaN row after each gap of more than one control period.
+
+    A curve is then drawn from the steps the bag holds, broken where steps are missing,
+    not a straight line across them.
+
+    :param values: one row per time; :param period: the control period [s]
+    """
+    after = np.flatnonzero(np.diff(t) > 1.5 * period) + 1
+    return np.insert(np.asarray(t, dtype=float), after, np.nan), np.insert(
+        np.asarray(values, dtype=float), after, np.nan, axis=0)
+
+
+def plot_desired_actual(ax, desired, actual, name, colour, period):
     """
     Plot one quantity vs time: achieved as a solid line, desired dashed on top.
 
-    :param t: time [s]; :param desired: desired values; :param actual: achieved values
+    Each at its own steps (they may come from topics that lack different steps).
+
+    :param desired: (time [s], desired values); :param actual: (time [s], achieved values)
     :param name: quantity name for the legend; :param colour: line colour
+    :param period: the control period [s]
     """
-    ax.plot(t, actual, '-', color=colour, lw=2.2, alpha=0.6, label=f'{name} achieved')
-    ax.plot(t, desired, '--', color=colour, lw=1.2, label=f'{name} desired')
+    ax.plot(*broken(*actual, period), '-', color=colour, lw=2.2, alpha=0.6,
+            label=f'{name} achieved')
+    ax.plot(*broken(*desired, period), '--', color=colour, lw=1.2, label=f'{name} desired')
 
 
-def plot_components(fig, t, columns, names, unit, title, desired=None):
+def plot_components(fig, t, columns, names, unit, title, period, desired=None):
     """
     Plot vector components vs time in stacked axes sharing the time axis.
 
     :param t: time [s]; :param columns: values, one column per component
     :param names: component names; :param unit: unit of the values, e.g. 'm'
+    :param period: the control period [s]
     :param desired: optional (t [s], columns) of the desired values, drawn dashed
     """
     axes = fig.subplots(len(names), 1, sharex=True)
     for i, (ax, name) in enumerate(zip(axes, names)):
         if desired is None:
-            ax.plot(t, columns[:, i], color=COLOURS[i], label=f'{name} measured')
+            ax.plot(*broken(t, columns[:, i], period), color=COLOURS[i],
+                    label=f'{name} measured')
         else:
-            plot_desired_actual(ax, desired[0], desired[1][:, i], np.interp(
-                desired[0], t, columns[:, i]), name, COLOURS[i])
+            plot_desired_actual(ax, (desired[0], desired[1][:, i]), (t, columns[:, i]), name,
+                                COLOURS[i], period)
         label_axes(ax, '', f'{name} [{unit}]')
     axes[-1].set_xlabel('time [s]')
     fig.suptitle(title)
@@ -226,8 +247,8 @@ def fig04_theta1(fig, data):
     """Draw Fig. 4: θ1 desired and achieved vs time [deg, s]."""
     t, q_des, q = data.matched()
     ax = fig.subplots()
-    plot_desired_actual(ax, t, np.degrees(q_des[:, 0]), np.degrees(q[:, 0]), data.angle(0),
-                        COLOURS[0])
+    plot_desired_actual(ax, (t, np.degrees(q_des[:, 0])), (t, np.degrees(q[:, 0])),
+                        data.angle(0), COLOURS[0], data.period)
     label_axes(ax, 'time [s]', 'θ1 [deg]', 'Fig. 4: rotation of link 1 vs time')
 
 
@@ -250,28 +271,28 @@ def fig05_link1_cm(fig, data):
         desired = (t, rigid_centre_of_mass(data.arm, q_des))
     plot_components(fig, stream.t, stream.rows[:, :3], ('x', 'y', 'z'), 'm',
                     f'Fig. 5: centre of mass of {first_link(data)} (desired: rigid arm at the '
-                    'setpoint)', desired)
+                    'setpoint)', data.period, desired)
 
 
 def fig06_link1_momentum(fig, data):
     """Draw Fig. 6: link 1 translational momentum px, py, pz vs time [kg·m/s]."""
     stream = data.bag.streams[interface.LINK_MOMENTA.name]
     desired = None
-    if data.available(interface.SETPOINT.name) and data.paper_arm:
+    # The desired momentum is a rate of the setpoints: it needs two of them.
+    if data.samples(interface.SETPOINT.name) > 1 and data.paper_arm:
         t, q_des, _ = data.matched()
         half, mass = data.lengths[0] / 2.0, data.bag.values['link.mass'][0]
         rate = np.gradient(q_des[:, 0], t)
         desired = (t, mass * half * np.column_stack([-np.sin(q_des[:, 0]) * rate,
                                                      np.cos(q_des[:, 0]) * rate,
                                                      np.zeros(len(t))]))
-    elif data.available(interface.SETPOINT.name) and data.arm is not None and len(
-            data.matched()[0]) > 1:
+    elif data.samples(interface.SETPOINT.name) > 1 and data.arm is not None:
         t, q_des, _ = data.matched()
         desired = (t, data.arm.bodies[0].mass * np.gradient(
             rigid_centre_of_mass(data.arm, q_des), t, axis=0))
     plot_components(fig, stream.t, stream.rows[:, :3], ('px', 'py', 'pz'), 'kg·m/s',
                     f'Fig. 6: translational momentum of {first_link(data)} (desired: rigid '
-                    'arm)', desired)
+                    'arm)', data.period, desired)
 
 
 def angle_list(data):
@@ -284,8 +305,8 @@ def fig07_joint_angles(fig, data):
     t, q_des, q = data.matched()
     ax = fig.subplots()
     for j in range(q.shape[1]):
-        plot_desired_actual(ax, t, np.degrees(q_des[:, j]), np.degrees(q[:, j]), data.angle(j),
-                            joint_colour(j))
+        plot_desired_actual(ax, (t, np.degrees(q_des[:, j])), (t, np.degrees(q[:, j])),
+                            data.angle(j), joint_colour(j), data.period)
     label_axes(ax, 'time [s]', 'joint angle [deg]',
                f'Fig. 7: trajectory control of the joint angles {angle_list(data)}',
                joint_legend(data))
@@ -295,19 +316,21 @@ def fig08_end_effector_path(fig, data):
     """Draw Fig. 8: the end-effector path in the x–y plane [m], desired path and knots marked."""
     if not data.paper_arm:
         return fig08_urdf_end_effector_path(fig, data)
-    tip = data.bag.streams[interface.END_EFFECTOR.name].rows
+    stream = data.bag.streams[interface.END_EFFECTOR.name]
+    tip, path = stream.rows, broken(stream.t, stream.rows, data.period)[1]
     ax = fig.subplots()
-    ax.plot(tip[:, 0], tip[:, 1], '-', color=COLOURS[0], lw=2.2, alpha=0.7,
+    ax.plot(path[:, 0], path[:, 1], '-', color=COLOURS[0], lw=2.2, alpha=0.7,
             label='achieved (/end_effector)')
     if data.available(interface.SETPOINT.name):
-        _, q_des, _ = data.matched()
-        x, y = planar_forward_kinematics(q_des[:, 0], q_des[:, 1], *data.lengths[:2])
-        ax.plot(x, y, '--', color='black', lw=1.2, label='desired (FK of /setpoint)')
+        t, q_des, _ = data.matched()
+        xy = broken(t, np.column_stack(planar_forward_kinematics(
+            q_des[:, 0], q_des[:, 1], *data.lengths[:2])), data.period)[1]
+        ax.plot(xy[:, 0], xy[:, 1], '--', color='black', lw=1.2, label='desired (FK of /setpoint)')
     for (label, _, q), marker in zip(desired_knots(data), 'osD^v<>'):
         x, y = planar_forward_kinematics(q[0], q[1], *data.lengths[:2])
         ax.plot(x, y, marker, ms=9, mfc='none', mew=2, ls='', label=label)
     ax.plot(tip[-1:, 0], tip[-1:, 1], 'x', ms=10, mew=2, color='red', ls='',
-            label=f'achieved at t = {data.bag.streams[interface.END_EFFECTOR.name].t[-1]:g} s')
+            label=f'achieved at t = {stream.t[-1]:g} s')
     ax.set_aspect('equal', adjustable='datalim')
     label_axes(ax, 'x [m]', 'y [m]', 'Fig. 8: trajectory of the end effector')
 
@@ -316,14 +339,16 @@ def fig08_urdf_end_effector_path(fig, data):
     """Draw Fig. 8 of a URDF arm: the tip path in the x–y and x–z planes [m]."""
     stream = data.bag.streams[interface.END_EFFECTOR.name]
     tip, arm = stream.rows, data.arm
+    path = broken(stream.t, tip, data.period)[1]
     desired, knots = None, []
     if arm is not None:
         if data.available(interface.SETPOINT.name):
-            desired = rigid_points(arm, data.matched()[1])[:, -1]
+            t, q_des, _ = data.matched()
+            desired = broken(t, rigid_points(arm, q_des)[:, -1], data.period)[1]
         knots = [(label, rigid_points(arm, q)[0, -1]) for label, _, q in desired_knots(data)]
     axes = fig.subplots(1, len(data.views), squeeze=False)[0]
     for ax, view in zip(axes, data.views):
-        ax.plot(tip[:, view[0]], tip[:, view[1]], '-', color=COLOURS[0], lw=2.2, alpha=0.7,
+        ax.plot(path[:, view[0]], path[:, view[1]], '-', color=COLOURS[0], lw=2.2, alpha=0.7,
                 label='achieved (/end_effector)')
         if desired is not None:
             ax.plot(desired[:, view[0]], desired[:, view[1]], '--', color='black', lw=1.2,
@@ -377,22 +402,22 @@ def fig_arm_snapshot(fig, data, instant, number):
 def fig12_stroboscopic(fig, data):
     """Draw Fig. 12: the arm at regular instants, colour fading with time, and the tip path [m]."""
     t, points, _ = arm_points(data)
-    span = t[-1] - t[0]
-    period = STROBE_PERIOD if span >= 4.0 else span / 8.0
-    instants = np.arange(t[0], t[-1] + period / 2.0, period)
+    span = t[-1] - t[0]  # > 0: the figure is drawn from two steps or more (Output.over_time)
+    every = STROBE_PERIOD if span >= 4.0 else span / 8.0
     norm = Normalize(t[0], t[-1])
     cmap = colormaps['viridis']
-    axes = arm_axes(fig, data, points, f'Fig. 12: positions of the arm every {period:.3g} s, '
+    path = broken(t, points[:, -1], data.period)[1]
+    axes = arm_axes(fig, data, points, f'Fig. 12: positions of the arm every {every:.3g} s, '
                     'and the end-effector path')
     for ax, view in zip(axes, data.views):
         draw_base(ax, base_point(data, points[0], view))
-        ax.plot(points[:, -1, view[0]], points[:, -1, view[1]], '-', color='black', lw=1.0,
+        ax.plot(path[:, view[0]], path[:, view[1]], '-', color='black', lw=1.0,
                 label='end-effector path')
-        for n, instant in enumerate(instants):
-            index = nearest(t, instant)
-            alpha = 0.35 + 0.65 * (instant - t[0]) / span if span > 0 else 1.0
-            draw_arm(ax, points[index][:, view], cmap(norm(instant)), alpha,
-                     labels=(f'arm every {period:.3g} s', None) if n == 0 else (None, None))
+        for n, index in enumerate(strobe_indices(t, every)):
+            # Recorded instants only, so the opacity runs from 0.35 to 1 and no further.
+            alpha = float(np.interp(t[index], (t[0], t[-1]), (0.35, 1.0)))
+            draw_arm(ax, points[index][:, view], cmap(norm(t[index])), alpha,
+                     labels=(f'arm every {every:.3g} s', None) if n == 0 else (None, None))
     fig.colorbar(ScalarMappable(norm, cmap), ax=axes if len(axes) > 1 else axes[0],
                  label='time [s]', shrink=0.8)
     label_planes(axes, data)
@@ -411,7 +436,7 @@ def tracking_error(fig, data):
         title += f' (inside ±{SETTLE_BAND_DEG:g}° throughout)'
     for j in range(error.shape[1]):
         name = '' if data.paper_arm else f' ({data.joints[j]})'
-        ax.plot(t, error[:, j], color=joint_colour(j),
+        ax.plot(*broken(t, error[:, j], data.period), color=joint_colour(j),
                 label=f'e{j + 1}{name} = θ{j + 1} desired − achieved')
     ax.axhline(0.0, color='black', lw=0.6)
     label_axes(ax, 'time [s]', 'tracking error [deg]', title, joint_legend(data))
@@ -429,7 +454,8 @@ def torques(fig, data):
             ax.set_visible(False)
             continue
         name = 'applied' if data.paper_arm else f'{data.joints[j]} applied'
-        ax.plot(stream.t, effort[:, j], color=joint_colour(j), label=f'τ{j + 1} {name}')
+        ax.plot(*broken(stream.t, effort[:, j], data.period), color=joint_colour(j),
+                label=f'τ{j + 1} {name}')
         limit = assembly.pid_gains(data.bag.values, j).effort_limit
         if np.max(np.abs(effort[:, j])) > 0.5 * limit:
             for sign in (1.0, -1.0):
@@ -453,7 +479,8 @@ def reaction_forces(fig, data):
             ax = axes[row, j]
             for axis in components:
                 i = 'xyz'.index(axis)
-                ax.plot(stream.t, stream.rows[:, i], color=COLOURS[i], label=f'F{axis}')
+                ax.plot(*broken(stream.t, stream.rows[:, i], data.period), color=COLOURS[i],
+                        label=f'F{axis}')
             label_axes(ax, 'time [s]' if row else '', 'in-plane force [N]' if row == 0
                        else 'vertical force [N]', None if row else f'joint {j + 1} ({topic})')
     fig.suptitle('Joint reaction forces on the child links (joint frames)')
@@ -469,7 +496,7 @@ def reaction_forces_grid(fig, data, topics):
             continue
         stream = data.bag.streams[topics[j]]
         for i, axis in enumerate('xyz'):
-            ax.plot(stream.t, stream.rows[:, i], color=COLOURS[i],
+            ax.plot(*broken(stream.t, stream.rows[:, i], data.period), color=COLOURS[i],
                     label=f'F{axis}' + (' (along the axis)' if axis == 'z' else ''))
         label_axes(ax, 'time [s]' if j >= len(topics) - columns else '',
                    'force [N]' if j % columns == 0 else '', data.joints[j],
@@ -482,15 +509,19 @@ def energy(fig, data):
     """Draw the energy balance vs time [J]: ΔE stored, W actuator, E dissipated, residual."""
     stream = data.bag.streams[interface.ENERGY.name]
     terms = energy_terms(stream)
+
+    def curve(values):
+        return broken(stream.t, values, data.period)
+
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
-    top.plot(stream.t, terms['stored'], color=COLOURS[0], lw=2.2, alpha=0.6,
+    top.plot(*curve(terms['stored']), color=COLOURS[0], lw=2.2, alpha=0.6,
              label='ΔE stored (kinetic + spring + gravity)')
-    top.plot(stream.t, terms['work'], color=COLOURS[1], label='W actuator work')
-    top.plot(stream.t, terms['dissipated'], color=COLOURS[2], label='E dissipated')
-    top.plot(stream.t, terms['work'] - terms['dissipated'], '--', color='black', lw=1.0,
+    top.plot(*curve(terms['work']), color=COLOURS[1], label='W actuator work')
+    top.plot(*curve(terms['dissipated']), color=COLOURS[2], label='E dissipated')
+    top.plot(*curve(terms['work'] - terms['dissipated']), '--', color='black', lw=1.0,
              label='W − E dissipated')
     label_axes(top, '', 'energy [J]', 'Energy balance of the arm (from /energy)', 'right')
-    bottom.plot(stream.t, terms['residual'], color='tab:red',
+    bottom.plot(*curve(terms['residual']), color='tab:red',
                 label='residual ΔE − (W − E dissipated)')
     label_axes(bottom, 'time [s]', 'residual [J]')
 
@@ -560,6 +591,8 @@ class Output:
     :ivar caption: what it shows, one line
     :ivar needs_arm: it draws the arm's links, which for a URDF arm needs the arm's
         description (the bag's /robot_description, or its robot_description_file)
+    :ivar over_time: it draws curves over time or the arm's motion, from two steps or more
+        of each topic it draws from (``needs``, or the arm's, :func:`.data.arm_topic`)
     """
 
     name: str
@@ -567,6 +600,7 @@ class Output:
     write: object
     caption: str
     needs_arm: bool = False
+    over_time: bool = False
 
 
 def png(draw):
@@ -602,15 +636,18 @@ def outputs(joints=2, paper=True):
     planes = '' if paper else ', projected on the x–y and x–z planes, links from joint to joint'
     return (
         Output('fig04_theta1.png', (JS, SP), png(fig04_theta1),
-               'θ1 desired (dashed) and achieved vs time [deg] (paper Fig. 4).'),
+               'θ1 desired (dashed) and achieved vs time [deg] (paper Fig. 4).',
+               over_time=True),
         Output('fig05_link1_cm.png', (interface.LINK_POSES.name,), png(fig05_link1_cm),
                'link 1 centre of mass x, y, z vs time [m], measured and rigid-arm desired '
-               '(paper Fig. 5).'),
+               '(paper Fig. 5).', over_time=True),
         Output('fig06_link1_momentum.png', (interface.LINK_MOMENTA.name,),
                png(fig06_link1_momentum),
-               'link 1 translational momentum px, py, pz vs time [kg·m/s] (paper Fig. 6).'),
+               'link 1 translational momentum px, py, pz vs time [kg·m/s] (paper Fig. 6).',
+               over_time=True),
         Output('fig07_joint_angles.png', (JS, SP), png(fig07_joint_angles),
-               f'{angles} desired (dashed) and achieved vs time [deg] (paper Fig. 7).'),
+               f'{angles} desired (dashed) and achieved vs time [deg] (paper Fig. 7).',
+               over_time=True),
         Output('fig08_end_effector_path.png', (interface.END_EFFECTOR.name,),
                png(fig08_end_effector_path),
                ('end-effector path in the x–y plane [m], desired path (FK of the setpoints), '
@@ -619,7 +656,8 @@ def outputs(joints=2, paper=True):
                + 'start, via and final points marked (paper Fig. 8).'),
         Output('fig09_arm_t0.png', (JS,),
                png(snapshot(fig_arm_snapshot, instant='start', number=9)),
-               f'the arm at t = 0{planes}, setpoint arm dashed (paper Fig. 9).', True),
+               f'the arm at the start, t = 0 (or the first step recorded){planes}, setpoint '
+               'arm dashed (paper Fig. 9).', True),
         Output('fig10_arm_via.png', (JS,),
                png(snapshot(fig_arm_snapshot, instant='via', number=10)),
                f'the arm at the via time T/2{planes} (paper Fig. 10).', True),
@@ -628,32 +666,44 @@ def outputs(joints=2, paper=True):
                f'the arm at the end of the run T{planes} (paper Fig. 11).', True),
         Output('fig12_stroboscopic.png', (JS,), png(fig12_stroboscopic),
                f'the arm at regular instants{planes}, colour by time, with the end-effector '
-               'path (paper Fig. 12).', True),
+               'path (paper Fig. 12).', True, True),
         Output('tracking_error.png', (JS, SP), png(tracking_error),
-               'tracking error θ desired − θ achieved per joint vs time [deg].'),
+               'tracking error θ desired − θ achieved per joint vs time [deg].',
+               over_time=True),
         Output('torques.png', (JS,), png(torques),
-               'torque applied at each joint (/joint_states effort) vs time [N·m].'),
+               'torque applied at each joint (/joint_states effort) vs time [N·m].',
+               over_time=True),
         Output('reaction_forces.png', reactions, png(reaction_forces),
-               'reaction force components of each joint on its child link vs time [N].'),
+               'reaction force components of each joint on its child link vs time [N].',
+               over_time=True),
         Output('energy.png', (interface.ENERGY.name,), png(energy),
                'stored-energy change, actuator work, dissipated energy and the balance '
-               'residual vs time [J].'),
+               'residual vs time [J].', over_time=True),
         Output('arm.gif', (JS,), write_gif,
                f'animation of the arm{planes}, {GIF_FRAMES} frames at {GIF_FPS} frames/s.',
-               True),
+               True, True),
     )
 
 
 def unfit_reason(output, data):
-    """Return why ``output`` cannot be drawn for the run's arm, or None when it can."""
+    """Return why ``output`` cannot be drawn from the bag for the run's arm, or None."""
     if output.needs_arm and not data.paper_arm and data.arm is None:
         return f"the URDF arm's links are unknown ({data.bag.arm_source})"
+    if output.over_time:
+        # An arm drawing draws from the arm's topic alone, a curve from every topic it needs.
+        drawn_from = (arm_topic(data),) if output.needs_arm else output.needs
+        single = [data.bag.topic(topic) + (f' at the stamps of {data.bag.topic(JS)}'
+                                           if topic == SP else '')
+                  for topic in drawn_from if data.samples(topic) < 2]
+        if single:
+            return (f'drawn over time, it needs two steps or more, and the bag holds one of '
+                    f'{spoken_list(single)}')
     return None
 
 
 def write_outputs(data, folder):
     """
-    Write every output whose topics the bag has and that can be drawn for the run's arm.
+    Write every output whose topics the bag has and that can be drawn from them, for the run's arm.
 
     :return: (written [Output], skipped {missing topic: [Output]}, unfit [(Output, reason)]),
         in report.md order

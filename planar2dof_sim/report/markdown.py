@@ -16,8 +16,10 @@
 report.md of a run: its parameters, Table 3, tracking errors, energy balance, the figures.
 
 Made of the same :class:`.data.RunData` the figures are, so its numbers are theirs; the
-sections a bag lacks the topics for are left out, and what was skipped is listed. The arm
-is named (the URDF's robot name, its joints) and every table row is a joint of the run.
+sections a bag lacks the topics for are left out, and what was skipped is listed. What the
+bag lacks of the run (steps before its first, gaps, a cut end, topics it does not have) is
+named per topic with the times it covers. The arm is named (the URDF's robot name, its
+joints) and every table row is a joint of the run.
 """
 
 import math
@@ -25,11 +27,14 @@ import os
 
 import numpy as np
 
-from .data import energy_terms
+from .data import coverage, energy_terms
 from .figures import JS, SETTLE_BAND_DEG, SP
 from .. import assembly, interface
 from ..metrics import degrees_minutes, PAPER_ACHIEVED_DEG, tracking_errors
 from ..pid import GAIN_FIELDS
+
+#: The runs of missing steps a line of report.md lists one by one; the rest are counted.
+LISTED_GAPS = 4
 
 
 def arm_rows(data):
@@ -77,6 +82,65 @@ def run_section(data):
     if data.bag.parameter_note:
         lines += ['', f'**Parameters:** {data.bag.parameter_note}.']
     return lines
+
+
+def step_time(data, step):
+    """Return the sim time [s] of a control step as report.md prints it, e.g. '0.25'."""
+    return f'{round(step * data.period, 9)}'
+
+
+def steps_text(data, first, last):
+    """Return 't = A s (1 step)' or 't = A–B s (n steps)' of the control steps first … last."""
+    count = last - first + 1
+    times = step_time(data, first) + ('' if first == last else f'–{step_time(data, last)}')
+    return f't = {times} s ({count} step{"" if count == 1 else "s"})'
+
+
+def coverage_lines(data):
+    """
+    Return what the bag lacks of the run, one line each; none for a whole bag.
+
+    A line per per-step topic short of steps (its gaps with their times: the first ones and
+    the last, LISTED_GAPS in all, the others counted), and one when the bag has no
+    /run_complete.
+    """
+    last, _source, covered = coverage(data)
+    lines = []
+    for item in covered:
+        name = data.bag.topic(item.topic)
+        if item.reason is not None:
+            lines.append(f'{name}: no step of the run ({item.reason})')
+        elif item.missing:
+            gaps = [steps_text(data, first, end) + (
+                ' at the start' if first == 0 else ' at the end' if end == last else '')
+                for first, end in item.missing]
+            if len(gaps) > LISTED_GAPS:  # the last is kept: it may be a cut end
+                rest = item.missing[LISTED_GAPS - 1:-1]
+                gaps[LISTED_GAPS - 1:-1] = [f'{len(rest)} more gaps of '
+                                            f'{sum(b - a + 1 for a, b in rest)} steps']
+            held = (f'at t = {step_time(data, item.steps[0])} s' if len(item.steps) == 1 else
+                    f'from t = {step_time(data, item.steps[0])} to '
+                    f'{step_time(data, item.steps[-1])} s')
+            lines.append(f'{name}: {len(item.steps)} of the {last + 1} steps, {held}; missing '
+                         f'{"; ".join(gaps)}')
+    if interface.RUN_COMPLETE.name not in data.bag.seen:
+        lines.append(f'{data.bag.topic(interface.RUN_COMPLETE.name)} is not in the bag: the run '
+                     'did not finish, or its recording ended before it did')
+    return lines
+
+
+def coverage_section(data):
+    """Return the lines of report.md on the steps of the run the bag holds, and what it lacks."""
+    last, source, _covered = coverage(data)
+    lines = coverage_lines(data)
+    head = (f'The run is the control steps 0–{last}, t = 0–{step_time(data, last)} s every '
+            f'{data.period * 1e3:g} ms ({source}).')
+    if not lines:
+        return ['## Recorded data', '', f'{head} The bag holds every one on every per-step '
+                f'topic, and {data.bag.topic(interface.RUN_COMPLETE.name)}.']
+    return ['## Recorded data', '', f'{head} The bag lacks some of it, as listed; the figures '
+            'and tables are made of the steps it holds, and the curves are broken at the gaps.',
+            ''] + [f'- {line}' for line in lines]
 
 
 def table3_section(data):
@@ -186,7 +250,7 @@ def report_markdown(data, written, skipped, seconds, unfit=()):
     :param unfit: [(Output, reason)] not drawn for the run's arm
     """
     lines = [f'# Run report: {os.path.basename(data.bag.path)}', '', arm_line(data), '']
-    sections = [run_section]
+    sections = [run_section, coverage_section]
     if data.run is not None:
         sections.append(table3_section)
     if data.available(SP):
