@@ -228,7 +228,10 @@ fi
 kill "$tail_pid" 2>/dev/null || true
 stop_all
 reap
-[ $status = 0 ] || echo "launch.sh: $main exited with status $status (see $logs/$main.log)" >&2
+if [ $status != 0 ]; then  # its own words first: a refused parameter names the field
+  echo "launch.sh: $main exited with status $status (see $logs/$main.log):" >&2
+  grep -v '^\[INFO\]' "$logs/$main.log" | tail -n 3 >&2 || true
+fi
 
 if [ $record = 1 ]; then
   ln -sfn "$run_id" bags/latest
@@ -236,9 +239,9 @@ if [ $record = 1 ]; then
   # run_summary ends with the bag's completeness line; 3: messages missing, 1: unreadable.
   summary_status=0
   $(exe run_summary) "$bag" --params "$params_file" || summary_status=$?
-  if [ $summary_status != 0 ]; then
+  if [ $summary_status != 0 ] && [ $status = 0 ]; then
     echo "launch.sh: the bag $bag is $([ $summary_status = 3 ] && echo 'short: messages that were published are missing (the bag short line above names them)' || echo 'unreadable')" >&2
-    [ $status = 0 ] && status=3
+    status=3
   fi
   echo "bag: $bag (bags/latest)"
   if [ $report = 1 ]; then
