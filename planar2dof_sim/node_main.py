@@ -349,7 +349,8 @@ def run(name, make_node, spin=bounded_spin, args=None, exit_deadline=EXIT_DEADLI
             return EXIT_BAD_PARAMETER
         nodes = nodes_of(made)
         counted = [PublishedCounts(node) for node in nodes if any(
-            isinstance(publisher, CountedPublisher) for publisher in node.publishers)]
+            isinstance(publisher, CountedPublisher)
+            for publisher in getattr(node, 'publishers', ()))]
         freeze_start_up_objects()
         status = spin(made) or 0
         for report in counted:

@@ -209,8 +209,10 @@ def test_every_node_exits_within_a_second_and_cleans_up(tmp_path, signum, reliab
 def test_launcher_notices_a_dead_node_and_exits_non_zero(tmp_path, reliability):
     """Prove launch.sh stops the rest cleanly and fails when a node dies mid-run."""
     env = node_environment(126)
+    # One process per node: a node that dies alone (in one process, the set dies together).
     launcher = subprocess.Popen(
-        [str(ROOT / 'launch.sh'), '--duration', '5', '--bag', f'fault_{os.getpid()}'],
+        [str(ROOT / 'launch.sh'), '--separate-processes', '--duration', '5', '--bag',
+         f'fault_{os.getpid()}'],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
         start_new_session=True)
     try:
