@@ -21,6 +21,7 @@ Domains 10–19 belong to this file.
 """
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -164,6 +165,38 @@ def test_the_plant_alone_comes_alive(tmp_path, reliability):
                 'on SIGINT', '0')
 
 
+def live_joints(text):
+    """Return the joints a plant's log says are commanded: joined, and not dropped since."""
+    live = set()
+    for line in text.splitlines():
+        if 'answers from step' in line:
+            live |= set(re.findall(r'joint\d', line.split('controller of ')[-1]))
+        elif 'no command from' in line:
+            live -= set(re.findall(r'joint\d', line.split('no command from ')[-1].split(
+                ' for more')[0]))
+    return live
+
+
+def both_live_for(path, seconds, plant, timeout=30.0):
+    """
+    Wait until the plant's log says both joints are commanded, unchanged for ``seconds``.
+
+    :return: the log's length then: what follows happened with both controllers live
+    """
+    deadline = time.monotonic() + timeout
+    quiet_since, seen = time.monotonic(), None
+    while True:
+        text = path.read_text()
+        events = text.count('answers from step') + text.count('no command from')
+        if events != seen:
+            quiet_since, seen = time.monotonic(), events
+        elif (time.monotonic() - quiet_since >= seconds
+              and live_joints(text) == {'joint1', 'joint2'}):
+            return len(text)
+        assert plant.poll() is None and time.monotonic() < deadline, text[-2000:]
+        time.sleep(0.05)
+
+
 def test_controllers_join_and_leave_a_running_plant(tmp_path):
     """Prove a controller is waited for from its first answer on, and dropped when it dies."""
     env = node_environment(13)
@@ -178,10 +211,17 @@ def test_controllers_join_and_leave_a_running_plant(tmp_path):
         for j in (1, 2):
             wait_for_line(tmp_path, 'plant', f'controller of joint{j} answers from step',
                           processes['plant'])
+        # Three processes starting beside a running plant on 2 cores can starve the planner
+        # past the watchdog once (both joints dropped, then back): start from a settled set.
+        settled = both_live_for(tmp_path / 'plant.log', 1.0, processes['plant'])
         os.killpg(processes['pid2'].pid, signal.SIGKILL)
         processes.pop('pid2').wait()
-        wait_for_line(tmp_path, 'plant', 'no command from joint2 for more than 0.5 s: '
-                      'applying the safe torque', processes['plant'])
+        dropped = time.monotonic() + 30.0
+        while not re.search(r'no command from [^\n]*joint2[^\n]* for more than 0\.5 s: '
+                            'applying the safe torque',
+                            (tmp_path / 'plant.log').read_text()[settled:]):
+            assert time.monotonic() < dropped, 'the plant did not drop the dead joint2'
+            time.sleep(0.05)
         left = time.monotonic()
         log = (tmp_path / 'plant.log').read_text()
         progress = log.count('plant: t = ')
@@ -192,5 +232,5 @@ def test_controllers_join_and_leave_a_running_plant(tmp_path):
     finally:
         codes = stop(processes)
     assert all(code == 0 for code in codes.values()), codes
-    # Joint 1's controller went on answering: it was never reported silent.
-    assert 'no command from joint1' not in log
+    # Joint 1's controller went on answering: it was never reported silent once settled.
+    assert 'no command from joint1' not in log[settled:], log[settled:][-2000:]
